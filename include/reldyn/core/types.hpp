@@ -1,0 +1,33 @@
+// Eigen types shared by every reldyn component.
+//
+// Convention used everywhere: a 6-vector twist, acceleration or wrench is ordered
+// [linear; angular], and a 6 x n Jacobian has its linear rows first.
+#pragma once
+
+#include <Eigen/Core>
+
+namespace reldyn {
+
+using Vector3 = Eigen::Vector3d;
+using Vector6 = Eigen::Matrix<double, 6, 1>;
+using Matrix3 = Eigen::Matrix3d;
+using Matrix6 = Eigen::Matrix<double, 6, 6>;
+using VectorX = Eigen::VectorXd;
+using MatrixX = Eigen::MatrixXd;
+using Matrix6X = Eigen::Matrix<double, 6, Eigen::Dynamic>;
+using MatrixX6 = Eigen::Matrix<double, Eigen::Dynamic, 6>;
+
+// A rigid transform: `rotation` and `position` of a child frame in a parent frame.
+struct Pose {
+  Matrix3 rotation = Matrix3::Identity();
+  Vector3 position = Vector3::Zero();
+};
+
+// Skew-symmetric matrix: skew(a) * b == a.cross(b).
+inline Matrix3 skew(const Vector3& a) {
+  Matrix3 s;
+  s << 0.0, -a.z(), a.y(), a.z(), 0.0, -a.x(), -a.y(), a.x(), 0.0;
+  return s;
+}
+
+}  // namespace reldyn

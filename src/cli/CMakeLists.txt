@@ -1,0 +1,4 @@
+# The `reldyn` command line tool: one file per subcommand.
+add_executable(reldyn_cli main.cpp cli_common.cpp terms_command.cpp)
+set_target_properties(reldyn_cli PROPERTIES OUTPUT_NAME reldyn RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
+target_link_libraries(reldyn_cli PRIVATE reldyn_setup CLI11::CLI11 nlohmann_json::nlohmann_json reldyn_warnings)

@@ -1,0 +1,41 @@
+#include "reldyn/core/dual_arm.hpp"
+
+#include <string>
+
+#include "reldyn/core/error.hpp"
+
+namespace reldyn {
+
+DualArmData::DualArmData(int dof_A, int dof_B, const RelativeModel& model)
+    : arm_A(dof_A), arm_B(dof_B), relative(model) {}
+
+DualArm::DualArm(std::unique_ptr<ArmModel> arm_A, std::unique_ptr<ArmModel> arm_B,
+                 const Pose& mounting)
+    : arm_A_(std::move(arm_A)),
+      arm_B_(std::move(arm_B)),
+      model_(arm_A_ ? arm_A_->dof() : 0, arm_B_ ? arm_B_->dof() : 0, mounting) {}
+
+DualArm::DualArm(const DualArm& other)
+    : arm_A_(other.arm_A_->clone()), arm_B_(other.arm_B_->clone()), model_(other.model_) {}
+
+void DualArm::compute(const Eigen::Ref<const VectorX>& q, const Eigen::Ref<const VectorX>& dq,
+                      const OperationalSpaceOptions& options, DualArmData& data) {
+  const int nA = arm_A_->dof();
+  const int nB = arm_B_->dof();
+  if (q.size() != dof()) {
+    throw Error("q has " + std::to_string(q.size()) + " entries, the dual arm has " +
+                std::to_string(dof()) + " joints (" + std::to_string(nA) + " + " +
+                std::to_string(nB) + ")");
+  }
+  if (dq.size() != dof()) {
+    throw Error("dq has " + std::to_string(dq.size()) + " entries, the dual arm has " +
+                std::to_string(dof()) + " joints (" + std::to_string(nA) + " + " +
+                std::to_string(nB) + ")");
+  }
+  arm_A_->compute(q.head(nA), dq.head(nA), data.arm_A);
+  arm_B_->compute(q.tail(nB), dq.tail(nB), data.arm_B);
+  compute_relative_kinematics(model_, data.arm_A, data.arm_B, dq, data.relative);
+  compute_operational_space(model_, data.arm_A, data.arm_B, options, data.relative);
+}
+
+}  // namespace reldyn

@@ -1,0 +1,169 @@
+#include "reldyn/urdf/arm_description.hpp"
+
+#include <algorithm>
+#include <fstream>
+#include <limits>
+#include <sstream>
+
+#include <Eigen/Geometry>
+#include <console_bridge/console.h>
+#include <tinyxml2.h>
+#include <urdf_parser/urdf_parser.h>
+
+#include "reldyn/core/error.hpp"
+
+namespace reldyn {
+
+namespace {
+
+Pose to_pose(const urdf::Pose& p) {
+  Pose pose;
+  pose.rotation =
+      Eigen::Quaterniond(p.rotation.w, p.rotation.x, p.rotation.y, p.rotation.z).normalized()
+          .toRotationMatrix();
+  pose.position = Vector3(p.position.x, p.position.y, p.position.z);
+  return pose;
+}
+
+// URDF gives the inertia about the COM in the <inertial> frame; re-express it in link axes.
+BodyInertia to_inertia(const urdf::Link& link) {
+  BodyInertia body;
+  if (!link.inertial) return body;
+  const urdf::Inertial& in = *link.inertial;
+  const Pose frame = to_pose(in.origin);
+  Matrix3 inertia;
+  inertia << in.ixx, in.ixy, in.ixz, in.ixy, in.iyy, in.iyz, in.ixz, in.iyz, in.izz;
+  body.mass = in.mass;
+  body.com = frame.position;
+  body.rotational = frame.rotation * inertia * frame.rotation.transpose();
+  return body;
+}
+
+std::string type_name(int type) {
+  switch (type) {
+    case urdf::Joint::FLOATING: return "floating";
+    case urdf::Joint::PLANAR: return "planar";
+    default: return "unknown";
+  }
+}
+
+ChainJoint to_chain_joint(const urdf::Joint& joint, const urdf::Link& child,
+                          const std::string& path) {
+  ChainJoint out;
+  out.name = joint.name;
+  out.child_link = child.name;
+  out.origin = to_pose(joint.parent_to_joint_origin_transform);
+  out.child_inertia = to_inertia(child);
+  switch (joint.type) {
+    case urdf::Joint::FIXED:
+      out.type = JointType::fixed;
+      return out;
+    case urdf::Joint::REVOLUTE:
+    case urdf::Joint::CONTINUOUS:
+      out.type = JointType::revolute;
+      break;
+    case urdf::Joint::PRISMATIC:
+      out.type = JointType::prismatic;
+      break;
+    default:
+      throw Error(path + ": joint '" + joint.name + "' has unsupported type '" +
+                  type_name(joint.type) + "'");
+  }
+  const Vector3 axis(joint.axis.x, joint.axis.y, joint.axis.z);
+  if (!(axis.norm() > 0.0)) throw Error(path + ": joint '" + joint.name + "' has a zero axis");
+  out.axis = axis.normalized();
+  constexpr double inf = std::numeric_limits<double>::infinity();
+  out.lower = -inf;
+  out.upper = inf;
+  if (joint.limits) {
+    out.velocity = joint.limits->velocity;
+    out.effort = joint.limits->effort;
+    if (joint.type != urdf::Joint::CONTINUOUS) {
+      out.lower = joint.limits->lower;
+      out.upper = joint.limits->upper;
+    }
+  }
+  return out;
+}
+
+}  // namespace
+
+ArmDescription load_arm_description(const std::string& urdf_path, const std::string& base_link,
+                                    const std::string& tip_link) {
+  std::ifstream file(urdf_path);
+  if (!file) throw Error("cannot open URDF '" + urdf_path + "'");
+  std::stringstream text;
+  text << file.rdbuf();
+
+  // XML errors first, with their line, from tinyxml2; urdfdom would only log them.
+  tinyxml2::XMLDocument xml;
+  if (xml.Parse(text.str().c_str()) != tinyxml2::XML_SUCCESS) {
+    throw Error("'" + urdf_path + "' is not a valid URDF: malformed XML at line " +
+                std::to_string(xml.ErrorLineNum()));
+  }
+  // urdfdom reports through console_bridge: keep it quiet, our error says what went wrong.
+  const console_bridge::LogLevel log_level = console_bridge::getLogLevel();
+  console_bridge::setLogLevel(console_bridge::CONSOLE_BRIDGE_LOG_NONE);
+  urdf::ModelInterfaceSharedPtr model;
+  try {
+    model = urdf::parseURDF(text.str());
+  } catch (const std::exception&) {
+    model = nullptr;  // urdfdom throws on some malformed attributes, returns null on others
+  }
+  console_bridge::setLogLevel(log_level);
+  if (!model) throw Error("'" + urdf_path + "' is not a valid URDF (urdfdom rejected it)");
+
+  for (const std::string& name : {base_link, tip_link}) {
+    if (!model->getLink(name)) throw Error(urdf_path + ": link '" + name + "' not found");
+  }
+
+  ArmDescription description;
+  description.urdf_path = urdf_path;
+  description.base_link = base_link;
+  description.tip_link = tip_link;
+
+  // Walk up from the tip; reaching the root without meeting the base means the tip is elsewhere.
+  if (tip_link == base_link) {
+    throw Error(urdf_path + ": tip link '" + tip_link + "' is not below base link '" + base_link +
+                "'");
+  }
+  urdf::LinkConstSharedPtr link = model->getLink(tip_link);
+  while (link->name != base_link) {
+    const urdf::JointConstSharedPtr joint = link->parent_joint;
+    if (!joint) {
+      throw Error(urdf_path + ": tip link '" + tip_link + "' is not below base link '" +
+                  base_link + "'");
+    }
+    description.joints.push_back(to_chain_joint(*joint, *link, urdf_path));
+    link = model->getLink(joint->parent_link_name);
+  }
+  std::reverse(description.joints.begin(), description.joints.end());
+  return description;
+}
+
+ArmInfo ArmDescription::info() const {
+  ArmInfo info;
+  info.urdf_path = urdf_path;
+  info.base_link = base_link;
+  info.tip_link = tip_link;
+  std::vector<const ChainJoint*> moving;
+  for (const ChainJoint& joint : joints) {
+    if (joint.type != JointType::fixed) moving.push_back(&joint);
+  }
+  const auto n = static_cast<Eigen::Index>(moving.size());
+  info.limits.lower.resize(n);
+  info.limits.upper.resize(n);
+  info.limits.velocity.resize(n);
+  info.limits.effort.resize(n);
+  for (Eigen::Index i = 0; i < n; ++i) {
+    const ChainJoint& joint = *moving[static_cast<std::size_t>(i)];
+    info.joint_names.push_back(joint.name);
+    info.limits.lower[i] = joint.lower;
+    info.limits.upper[i] = joint.upper;
+    info.limits.velocity[i] = joint.velocity;
+    info.limits.effort[i] = joint.effort;
+  }
+  return info;
+}
+
+}  // namespace reldyn
