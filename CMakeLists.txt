@@ -12,6 +12,23 @@ endif()
 set(CMAKE_CXX_FLAGS_RELEASE "-O3 -DNDEBUG")
 
 option(RELDYN_BUILD_TESTS "Build the GoogleTest suite" ON)
+option(RELDYN_BUILD_PYTHON "Build the Python module (pybind11, Debian's /usr/bin/python3)" ON)
+# libFuzzer targets for the file loaders (tests/fuzz, docs/reliability.md): clang only, in a
+# build directory of its own; every target is then built with ASan + UBSan.
+option(RELDYN_FUZZ "Build the libFuzzer targets (clang; sanitizers on every target)" OFF)
+if(RELDYN_FUZZ)
+  add_compile_options(-fsanitize=address,undefined,fuzzer-no-link -fno-omit-frame-pointer -g)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+
+# Shared libraries, so that each component's private dependencies (KDL, MuJoCo, yaml-cpp, ...)
+# stay out of the installed package's link interface.
+set(BUILD_SHARED_LIBS ON)
+include(GNUInstallDirs)
+# The installed CLI and libraries find each other from the prefix ($ORIGIN-relative), and
+# keep the absolute paths of their third-party dependencies.
+set(CMAKE_INSTALL_RPATH "$ORIGIN/../${CMAKE_INSTALL_LIBDIR}")
+set(CMAKE_INSTALL_RPATH_USE_LINK_PATH ON)
 
 add_library(reldyn_warnings INTERFACE)
 target_compile_options(reldyn_warnings INTERFACE -Wall -Wextra -Wpedantic -Wshadow)
@@ -32,12 +49,58 @@ find_package(nlohmann_json 3 REQUIRED)
 # ---- components, innermost first -----------------------------------------------------------
 add_subdirectory(src/core)
 add_subdirectory(src/urdf)
+add_subdirectory(src/fast)
 add_subdirectory(src/kdl)
 add_subdirectory(src/mujoco)
 add_subdirectory(src/setup)
+add_subdirectory(src/control)
+add_subdirectory(src/sim)
+add_subdirectory(bench)
 add_subdirectory(src/cli)
+if(RELDYN_BUILD_PYTHON)
+  add_subdirectory(python)
+endif()
+
+# ---- install: headers, libraries, the CLI and the CMake package reldyn::<component> ----------
+# The installed components (reldyn_setup loads reldyn_fast, the Python module reldyn_control);
+# the CLI loads reldyn_sim. New shared libraries go here.
+set(RELDYN_INSTALLED_LIBRARIES
+  reldyn_core reldyn_urdf reldyn_fast reldyn_kdl reldyn_mujoco reldyn_setup reldyn_control reldyn_sim)
+foreach(lib IN LISTS RELDYN_INSTALLED_LIBRARIES)
+  string(REPLACE "reldyn_" "" component ${lib})
+  set_target_properties(${lib} PROPERTIES EXPORT_NAME ${component})
+  add_library(reldyn::${component} ALIAS ${lib})
+endforeach()
+set_target_properties(reldyn_cli PROPERTIES EXPORT_NAME cli)
+install(TARGETS ${RELDYN_INSTALLED_LIBRARIES} reldyn_cli EXPORT reldynTargets
+  RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR}
+  LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}
+  ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR})
+install(DIRECTORY include/reldyn DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+set(RELDYN_CMAKE_DIR ${CMAKE_INSTALL_LIBDIR}/cmake/reldyn)
+install(EXPORT reldynTargets NAMESPACE reldyn:: DESTINATION ${RELDYN_CMAKE_DIR})
+include(CMakePackageConfigHelpers)
+configure_package_config_file(cmake/reldynConfig.cmake.in ${CMAKE_BINARY_DIR}/reldynConfig.cmake
+  INSTALL_DESTINATION ${RELDYN_CMAKE_DIR})
+write_basic_package_version_file(${CMAKE_BINARY_DIR}/reldynConfigVersion.cmake
+  COMPATIBILITY SameMinorVersion)
+install(FILES ${CMAKE_BINARY_DIR}/reldynConfig.cmake ${CMAKE_BINARY_DIR}/reldynConfigVersion.cmake
+  DESTINATION ${RELDYN_CMAKE_DIR})
+
+# API reference (Doxygen), on request only: cmake --build build --target docs
+find_package(Doxygen QUIET)
+if(DOXYGEN_FOUND)
+  configure_file(docs/api/Doxyfile.in ${CMAKE_BINARY_DIR}/Doxyfile @ONLY)
+  add_custom_target(docs
+    COMMAND ${CMAKE_COMMAND} -E make_directory ${CMAKE_BINARY_DIR}/docs/api
+    COMMAND Doxygen::doxygen ${CMAKE_BINARY_DIR}/Doxyfile
+    WORKING_DIRECTORY ${PROJECT_SOURCE_DIR} COMMENT "API reference -> ${CMAKE_BINARY_DIR}/docs/api/html")
+endif()
 
 if(RELDYN_BUILD_TESTS)
   enable_testing()
   add_subdirectory(tests)
+endif()
+if(RELDYN_FUZZ)
+  add_subdirectory(tests/fuzz)
 endif()

@@ -20,8 +20,12 @@ build: configure
 test: build
 	cd $(BUILD) && ctest --output-on-failure -j $(JOBS)
 
+# Both experiments of the paper in the MuJoCo plant (docs/control.md): metrics, logs, plots, renders.
 run: build
-	$(BUILD)/bin/reldyn terms models/dual_lwr4.yaml --q 0.3,0.5,-0.2,-1.2,0.4,0.8,0.1,-0.3,0.6,0.2,-1.1,-0.4,0.7,0.2
+	$(BUILD)/bin/reldyn sim scenarios/chain_cleaning.yaml --out results/chain_cleaning
+	$(BUILD)/bin/reldyn sim scenarios/cabinet_doors.yaml --out results/cabinet_doors
+	@echo "plots:   results/chain_cleaning/plots/ results/cabinet_doors/plots/"
+	@echo "renders: results/chain_cleaning/render/ results/cabinet_doors/render/"
 
 clean:
 	rm -rf $(BUILD)

@@ -126,7 +126,7 @@ TEST_P(RelativeDynamics, NullSpaceTorquesCauseNoRelativeAcceleration) {
 
 INSTANTIATE_TEST_SUITE_P(BothJacobians, RelativeDynamics,
                          ::testing::Values(RelativeJacobian::relative, RelativeJacobian::identity_wrench),
-                         [](const auto& info) { return info.param == RelativeJacobian::relative ? "J_R" : "J_R_identity_wrench"; });
+                         [](const auto& test) { return test.param == RelativeJacobian::relative ? "J_R" : "J_R_identity_wrench"; });
 
 // Exact inertia is symmetric positive definite; the paper's differs from it, by the factors
 // docs/inertia-formula.md reports.

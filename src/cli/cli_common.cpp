@@ -54,4 +54,11 @@ nlohmann::json vector_json(const Eigen::Ref<const VectorX>& v) {
   return nlohmann::json(std::vector<double>(v.data(), v.data() + v.size()));
 }
 
+ArmBackend parse_backend(const std::string& name) {
+  if (name == "kdl") return ArmBackend::kdl;
+  if (name == "mujoco") return ArmBackend::mujoco;
+  if (name == "fast") return ArmBackend::fast;
+  throw Error("unknown backend '" + name + "' (kdl, mujoco or fast)");
+}
+
 }  // namespace reldyn::cli

@@ -7,6 +7,7 @@
 #include <string>
 
 #include "reldyn/core/types.hpp"
+#include "reldyn/setup/dual_arm_setup.hpp"
 
 namespace reldyn::cli {
 
@@ -19,7 +20,13 @@ VectorX vector_option(const std::string& option, const std::string& text, Eigen:
 nlohmann::json to_json(const Eigen::Ref<const MatrixX>& m);   // nested rows
 nlohmann::json vector_json(const Eigen::Ref<const VectorX>& v);  // flat list
 
+// "kdl" | "mujoco" | "fast" (the --backend option). Throws reldyn::Error otherwise.
+ArmBackend parse_backend(const std::string& name);
+
 // Subcommand registration: each adds itself to the app with its own callback.
 void add_terms_command(CLI::App& app);
+void add_bench_command(CLI::App& app);
+void add_sim_command(CLI::App& app);
+void add_sweep_command(CLI::App& app);
 
 }  // namespace reldyn::cli

@@ -20,6 +20,9 @@ int main(int argc, char** argv) {
   CLI::App app{"reldyn: modular relative dynamics and control of dual-arm robots"};
   app.require_subcommand(1, 1);
   reldyn::cli::add_terms_command(app);
+  reldyn::cli::add_bench_command(app);
+  reldyn::cli::add_sim_command(app);
+  reldyn::cli::add_sweep_command(app);
 
   if (argc > 1 && argv[1][0] != '-') {
     bool known = false;

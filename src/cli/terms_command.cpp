@@ -36,7 +36,7 @@ nlohmann::json arm_json(const DualArmSetup& setup, const ArmSetup& arm, const Ar
 
 void run_terms(const TermsOptions& options) {
   const DualArmSetup setup = load_dual_arm_setup(options.setup);
-  DualArm dual_arm = make_dual_arm(setup, options.backend == "mujoco" ? ArmBackend::mujoco : ArmBackend::kdl);
+  DualArm dual_arm = make_dual_arm(setup, parse_backend(options.backend));
   const Eigen::Index n = dual_arm.dof();
   const VectorX q = vector_option("--q", options.q, n);
   const VectorX dq = vector_option("--dq", options.dq, n);
@@ -72,7 +72,7 @@ void add_terms_command(CLI::App& app) {
   cmd->add_option("--q", options->q, "Joint positions q_A then q_B, comma separated (rad)")->required();
   cmd->add_option("--dq", options->dq, "Joint velocities, comma separated (rad/s); default zeros");
   cmd->add_option("--u", options->u, "Commanded relative acceleration [linear; angular] in {2}; default zeros");
-  cmd->add_option("--backend", options->backend, "Arm backend")->check(CLI::IsMember({"kdl", "mujoco"}));
+  cmd->add_option("--backend", options->backend, "Arm backend")->check(CLI::IsMember({"kdl", "mujoco", "fast"}));
   cmd->callback([options] { run_terms(*options); });
 }
 

@@ -22,15 +22,11 @@ void DualArm::compute(const Eigen::Ref<const VectorX>& q, const Eigen::Ref<const
                       const OperationalSpaceOptions& options, DualArmData& data) {
   const int nA = arm_A_->dof();
   const int nB = arm_B_->dof();
-  if (q.size() != dof()) {
-    throw Error("q has " + std::to_string(q.size()) + " entries, the dual arm has " +
-                std::to_string(dof()) + " joints (" + std::to_string(nA) + " + " +
-                std::to_string(nB) + ")");
-  }
-  if (dq.size() != dof()) {
-    throw Error("dq has " + std::to_string(dq.size()) + " entries, the dual arm has " +
-                std::to_string(dof()) + " joints (" + std::to_string(nA) + " + " +
-                std::to_string(nB) + ")");
+  for (const auto& [name, v] : {std::pair<const char*, const Eigen::Ref<const VectorX>*>{"q", &q}, {"dq", &dq}}) {
+    if (v->size() != dof()) {
+      throw Error(std::string(name) + " has " + std::to_string(v->size()) + " entries, the dual arm has " +
+                  std::to_string(dof()) + " joints (" + std::to_string(nA) + " + " + std::to_string(nB) + ")");
+    }
   }
   arm_A_->compute(q.head(nA), dq.head(nA), data.arm_A);
   arm_B_->compute(q.tail(nB), dq.tail(nB), data.arm_B);

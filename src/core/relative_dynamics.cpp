@@ -1,10 +1,13 @@
 #include "reldyn/core/relative_dynamics.hpp"
 
+#include <Eigen/Eigenvalues>
 #include <Eigen/Geometry>
 #include <Eigen/LU>
 #include <Eigen/SVD>
+#include <algorithm>
 #include <cmath>
 #include <string>
+#include <type_traits>
 
 #include "reldyn/core/error.hpp"
 
@@ -53,6 +56,72 @@ MatrixX pseudoinverse(const MatrixX& m) {
   return svd.matrixV() * inv.asDiagonal() * svd.matrixU().transpose();
 }
 
+// Storage is dynamic (ArmTerms, RelativeData); the kernels below see it through maps whose
+// sizes are compile-time constants for the common 7 + 7 dual arm, so that Eigen unrolls and
+// vectorises the small products, and Dynamic otherwise.
+template <int R, int C>
+using ConstMap = Eigen::Map<const Eigen::Matrix<double, R, C>>;
+template <int R, int C>
+using MutableMap = Eigen::Map<Eigen::Matrix<double, R, C>>;
+
+constexpr int sum_of(int a, int b) { return a == Eigen::Dynamic || b == Eigen::Dynamic ? Eigen::Dynamic : a + b; }
+
+template <int Size>
+using Dim = std::integral_constant<int, Size>;
+
+// Calls f(Dim<nA>, Dim<nB>) with fixed sizes where a specialisation exists.
+template <typename F>
+void with_sizes(int nA, int nB, F&& f) {
+  if (nA == 7 && nB == 7) {
+    f(Dim<7>{}, Dim<7>{});
+  } else {
+    f(Dim<Eigen::Dynamic>{}, Dim<Eigen::Dynamic>{});
+  }
+}
+
+// In-place Cholesky A = L Lᵀ on the lower triangle; false unless A is positive definite.
+// Scalar loops: for these sizes they beat Eigen's LLT (blocked, dynamic-size inner products).
+template <typename M>
+bool cholesky_in_place(Eigen::MatrixBase<M> const& a_) {
+  auto& a = const_cast<Eigen::MatrixBase<M>&>(a_);
+  const Eigen::Index n = a.rows();
+  for (Eigen::Index j = 0; j < n; ++j) {
+    double d = a(j, j);
+    for (Eigen::Index k = 0; k < j; ++k) d -= a(j, k) * a(j, k);
+    if (!(d > 0.0)) return false;
+    a(j, j) = std::sqrt(d);
+    for (Eigen::Index i = j + 1; i < n; ++i) {
+      double s = a(i, j);
+      for (Eigen::Index k = 0; k < j; ++k) s -= a(i, k) * a(j, k);
+      a(i, j) = s / a(j, j);
+    }
+  }
+  return true;
+}
+
+// X ← L⁻¹ X for the lower triangle L.
+template <typename ML, typename MX>
+void forward_substitute(const Eigen::MatrixBase<ML>& L, Eigen::MatrixBase<MX> const& x_) {
+  auto& x = const_cast<Eigen::MatrixBase<MX>&>(x_);
+  for (Eigen::Index i = 0; i < L.rows(); ++i) {
+    for (Eigen::Index k = 0; k < i; ++k) x.row(i) -= L(i, k) * x.row(k);
+    x.row(i) /= L(i, i);
+  }
+}
+
+// X ← L⁻ᵀ X for the lower triangle L.
+template <typename ML, typename MX>
+void back_substitute(const Eigen::MatrixBase<ML>& L, Eigen::MatrixBase<MX> const& x_) {
+  auto& x = const_cast<Eigen::MatrixBase<MX>&>(x_);
+  for (Eigen::Index i = L.rows() - 1; i >= 0; --i) {
+    for (Eigen::Index k = i + 1; k < L.rows(); ++k) x.row(i) -= L(k, i) * x.row(k);
+    x.row(i) /= L(i, i);
+  }
+}
+
+// 1-norm of a matrix (maximum column sum).
+double norm_1(const Matrix6& m) { return m.cwiseAbs().colwise().sum().maxCoeff(); }
+
 }  // namespace
 
 RelativeModel::RelativeModel(int dof_A, int dof_B, const Pose& mounting)
@@ -68,26 +137,31 @@ RelativeData::RelativeData(const RelativeModel& model)
       jacobian_identity_wrench(Matrix6X::Zero(6, model.dof())),
       jdot_qdot(Vector6::Zero()),
       jdot_qdot_identity_wrench(Vector6::Zero()),
-      inertia_factor_A(model.dof_A()),
-      inertia_factor_B(model.dof_B()),
-      minv_jt_A(MatrixX6::Zero(model.dof_A(), 6)),
-      minv_jt_B(MatrixX6::Zero(model.dof_B(), 6)) {
+      cholesky_A(MatrixX::Zero(model.dof_A(), model.dof_A())),
+      cholesky_B(MatrixX::Zero(model.dof_B(), model.dof_B())),
+      half_solved_jt_A(MatrixX6::Zero(model.dof_A(), 6)),
+      half_solved_jt_B(MatrixX6::Zero(model.dof_B(), 6)),
+      joint_scratch(VectorX::Zero(model.dof())) {
   op.jacobian = Matrix6X::Zero(6, model.dof());
   op.jdot_qdot.setZero();
   op.inertia.setZero();
   op.dc_inverse = MatrixX6::Zero(model.dof(), 6);
 }
 
-void compute_relative_kinematics(const RelativeModel& model, const ArmTerms& arm_A,
-                                 const ArmTerms& arm_B, const Eigen::Ref<const VectorX>& dq,
-                                 RelativeData& data) {
-  check_arm_sizes(model, arm_A, arm_B);
-  if (dq.size() != model.dof()) {
-    throw Error("dq has " + std::to_string(dq.size()) + " entries, the dual arm has " +
-                std::to_string(model.dof()) + " joints");
-  }
+namespace {
+
+template <int NA, int NB>
+void relative_kinematics(const RelativeModel& model, const ArmTerms& arm_A, const ArmTerms& arm_B,
+                         const Eigen::Ref<const VectorX>& dq_all, RelativeData& data) {
+  constexpr int N = sum_of(NA, NB);
   const int nA = model.dof_A();
   const int nB = model.dof_B();
+  const ConstMap<6, NA> J_A(arm_A.jacobian.data(), 6, nA);
+  const ConstMap<6, NB> J_B(arm_B.jacobian.data(), 6, nB);
+  const ConstMap<N, 1> dq(dq_all.data(), nA + nB);
+  MutableMap<6, N> J(data.jacobian.data(), 6, nA + nB);
+  MutableMap<6, N> J_identity(data.jacobian_identity_wrench.data(), 6, nA + nB);
+
   const Matrix3& R_14 = model.mounting().rotation;
   const Vector3& p_14 = model.mounting().position;
   const Matrix3 R_A_t = arm_A.tip.rotation.transpose();  // 2R1
@@ -97,22 +171,23 @@ void compute_relative_kinematics(const RelativeModel& model, const ArmTerms& arm
   data.rotation.noalias() = R_24 * arm_B.tip.rotation;
 
   // J_R = [Q_A J_A, Q_B J_B] and J'_R, sharing the rotated blocks.
-  auto JA = data.jacobian.leftCols(nA);
-  auto JB = data.jacobian.rightCols(nB);
-  rotate_halves(R_A_t, arm_A.jacobian, JA);
-  rotate_halves(R_24, arm_B.jacobian, JB);
-  data.jacobian_identity_wrench = data.jacobian;
+  auto JA = J.template leftCols<NA>(nA);
+  auto JB = J.template rightCols<NB>(nB);
+  rotate_halves(R_A_t, J_A, JA);
+  rotate_halves(R_24, J_B, JB);
+  J_identity = J;
   apply_minus_psi(data.position, false, JA);
-  apply_minus_psi(data.position, true, data.jacobian_identity_wrench.leftCols(nA));
+  apply_minus_psi(data.position, true, J_identity.template leftCols<NA>(nA));
 
-  data.velocity.noalias() = data.jacobian * dq;
+  data.velocity.noalias() = J * dq;
 
   // Drift J̇_R q̇ (docs/relative-dynamics.md): with ω = R_Aᵀ ω_A and v_A2 = R_Aᵀ v_A,
   //   Q̇_A J_A q̇_A = [v_R × ω + ω × v_A2; 0],   Q̇'_A J_A q̇_A = [ω × v_A2; 0],
   //   Q̇_B J_B q̇_B = −[ω × (R_24 v_B); ω × (R_24 ω_B)],
   // plus Q_A (J̇q̇)_A + Q_B (J̇q̇)_B.
-  const Vector6 twist_A = arm_A.jacobian * dq.head(nA);
-  const Vector6 twist_B = arm_B.jacobian * dq.tail(nB);
+  Vector6 twist_A, twist_B;
+  twist_A.noalias() = J_A * dq.template head<NA>(nA);
+  twist_B.noalias() = J_B * dq.template segment<NB>(nA, nB);
   const Vector3 omega = R_A_t * twist_A.tail<3>();
   const Vector3 v_A2 = R_A_t * twist_A.head<3>();
   const Vector3 v_B2 = R_24 * twist_B.head<3>();
@@ -132,6 +207,21 @@ void compute_relative_kinematics(const RelativeModel& model, const ArmTerms& arm
   data.jdot_qdot.head<3>() += v_R.cross(omega) + omega.cross(v_A2);
   data.jdot_qdot_identity_wrench = acc_A_identity + acc_B;
   data.jdot_qdot_identity_wrench.head<3>() += omega.cross(v_A2);
+}
+
+}  // namespace
+
+void compute_relative_kinematics(const RelativeModel& model, const ArmTerms& arm_A,
+                                 const ArmTerms& arm_B, const Eigen::Ref<const VectorX>& dq,
+                                 RelativeData& data) {
+  check_arm_sizes(model, arm_A, arm_B);
+  if (dq.size() != model.dof()) {
+    throw Error("dq has " + std::to_string(dq.size()) + " entries, the dual arm has " +
+                std::to_string(model.dof()) + " joints");
+  }
+  with_sizes(model.dof_A(), model.dof_B(), [&](auto a, auto b) {
+    relative_kinematics<decltype(a)::value, decltype(b)::value>(model, arm_A, arm_B, dq, data);
+  });
 }
 
 namespace {
@@ -154,10 +244,121 @@ Matrix6 arm_B_map(const RelativeModel& model, const ArmTerms& arm_A) {
   return d;
 }
 
-void factor_inertia(const ArmTerms& arm, const char* name, Eigen::LLT<MatrixX>& factor) {
-  factor.compute(arm.inertia);
-  if (factor.info() != Eigen::Success) {
+// Λ = M⁻¹ from the Cholesky factor of M (lower triangle of `factor`): Λ = L⁻ᵀ L⁻¹ = Wᵀ W.
+void inverse_from_cholesky(const Matrix6& factor, Matrix6& inverse) {
+  Matrix6 W = Matrix6::Identity();
+  forward_substitute(factor, W);
+  inverse.noalias() = W.transpose() * W;
+}
+
+// Λ = V diag(1 / max(σ, σ_min)) Vᵀ for Λ⁻¹ = V diag(σ) Vᵀ. Fixed size: no heap.
+void clamped_inverse(const Matrix6& inverse_inertia, double min_eigenvalue, Matrix6& inertia) {
+  const Eigen::SelfAdjointEigenSolver<Matrix6> eigen(inverse_inertia);
+  Vector6 reciprocal;
+  for (int i = 0; i < 6; ++i) reciprocal(i) = 1.0 / std::max(eigen.eigenvalues()(i), min_eigenvalue);
+  inertia.noalias() = eigen.eigenvectors() * reciprocal.asDiagonal() * eigen.eigenvectors().transpose();
+}
+
+// The exact Λ from Λ⁻¹ per the singularity handling, with its condition number (header).
+void exact_inertia(const Matrix6& inverse_inertia, const OperationalSpaceOptions& options,
+                   OperationalSpaceMatrices& op) {
+  constexpr double kMinReciprocalCondition = 1e-12;
+  const double min_eigenvalue = options.min_eigenvalue;
+  if (options.singularity != SingularityHandling::none && !(std::isfinite(min_eigenvalue) && min_eigenvalue > 0.0)) {
+    throw Error("OperationalSpaceOptions::min_eigenvalue must be finite and > 0, got " + std::to_string(min_eigenvalue));
+  }
+  Matrix6 factor = inverse_inertia;
+  const bool positive_definite = cholesky_in_place(factor);
+  const double inverse_norm = norm_1(inverse_inertia);
+  double inertia_norm = 0.0;
+  op.condition_number = kMaxConditionNumber;
+  if (positive_definite) {
+    inverse_from_cholesky(factor, op.inertia);
+    inertia_norm = norm_1(op.inertia);
+    op.condition_number = std::min(inverse_norm * inertia_norm, kMaxConditionNumber);
+  }
+  op.regularised = false;
+  switch (options.singularity) {
+    case SingularityHandling::none:
+      if (!positive_definite || !(1.0 / op.condition_number >= kMinReciprocalCondition)) {
+        throw Error("relative Jacobian is singular here: the relative task-space inertia does not exist");
+      }
+      break;
+    case SingularityHandling::clamp:
+      // λ_min(Λ⁻¹) = 1/‖Λ‖₂ ≥ 1/‖Λ‖₁: nothing to clamp when 1/‖Λ‖₁ ≥ σ_min.
+      if (!positive_definite || !(inertia_norm * min_eigenvalue <= 1.0)) {
+        clamped_inverse(inverse_inertia, min_eigenvalue, op.inertia);
+        op.regularised = true;
+      }
+      break;
+    case SingularityHandling::damped:
+      factor = inverse_inertia;
+      factor.diagonal().array() += min_eigenvalue;
+      if (!cholesky_in_place(factor)) {  // only if Λ⁻¹ is indefinite beyond σ_min (not a PSD sum)
+        clamped_inverse(inverse_inertia, min_eigenvalue, op.inertia);
+      } else {
+        inverse_from_cholesky(factor, op.inertia);
+      }
+      op.regularised = true;
+      break;
+  }
+}
+
+// L_i (A_i = L_i L_iᵀ) and L_i⁻¹ J_iᵀ for one arm's block J_i of the task Jacobian.
+template <int Ni, typename JBlock>
+void factor_arm(const ArmTerms& arm, const char* name, const Eigen::MatrixBase<JBlock>& J_i,
+                MatrixX& cholesky, MatrixX6& half_solved_jt) {
+  const int n = arm.dof();
+  MutableMap<Ni, Ni> L(cholesky.data(), n, n);
+  L = ConstMap<Ni, Ni>(arm.inertia.data(), n, n);
+  if (!cholesky_in_place(L)) {
     throw Error(std::string("joint inertia of arm ") + name + " is not positive definite");
+  }
+  MutableMap<Ni, 6> Y(half_solved_jt.data(), n, 6);
+  Y = J_i.transpose();
+  forward_substitute(L, Y);
+}
+
+template <int NA, int NB>
+void operational_space(const RelativeModel& model, const ArmTerms& arm_A, const ArmTerms& arm_B,
+                       const OperationalSpaceOptions& options, RelativeData& data) {
+  constexpr int N = sum_of(NA, NB);
+  const int nA = model.dof_A();
+  const int nB = model.dof_B();
+  const bool identity = options.jacobian == RelativeJacobian::identity_wrench;
+  data.op_options = options;
+  MutableMap<6, N> J(data.op.jacobian.data(), 6, nA + nB);
+  J = ConstMap<6, N>(identity ? data.jacobian_identity_wrench.data() : data.jacobian.data(), 6, nA + nB);
+  data.op.jdot_qdot = identity ? data.jdot_qdot_identity_wrench : data.jdot_qdot;
+
+  // One Cholesky factorisation per arm; Y_i = L_i⁻¹ J_iᵀ, so that J_i A_i⁻¹ J_iᵀ = Y_iᵀ Y_i.
+  factor_arm<NA>(arm_A, "A", J.template leftCols<NA>(nA), data.cholesky_A, data.half_solved_jt_A);
+  factor_arm<NB>(arm_B, "B", J.template rightCols<NB>(nB), data.cholesky_B, data.half_solved_jt_B);
+  const ConstMap<NA, 6> Y_A(data.half_solved_jt_A.data(), nA, 6);
+  const ConstMap<NB, 6> Y_B(data.half_solved_jt_B.data(), nB, 6);
+
+  if (options.inertia == InertiaFormula::exact) {
+    // Inverse inertias of the two arms add (compliances in series); one 6x6 factorisation
+    // inverts the sum, and its exact 1-norm condition number is cheap once Λ is formed.
+    Matrix6 inverse_inertia;
+    inverse_inertia.noalias() = Y_A.transpose() * Y_A;
+    inverse_inertia.noalias() += Y_B.transpose() * Y_B;
+    exact_inertia(inverse_inertia, options, data.op);
+  } else {
+    paper_relative_inertia(model, arm_A, arm_B, options.jacobian, data.op.inertia);
+    data.op.condition_number = 0.0;
+    data.op.regularised = false;
+  }
+
+  // J̄ = A_T⁻¹ Jᵀ Λ = L⁻ᵀ (Y Λ), per arm.
+  if (options.dc_inverse) {
+    MutableMap<N, 6> dc(data.op.dc_inverse.data(), nA + nB, 6);
+    auto dc_A = dc.template topRows<NA>(nA);
+    auto dc_B = dc.template bottomRows<NB>(nB);
+    dc_A.noalias() = Y_A * data.op.inertia;
+    dc_B.noalias() = Y_B * data.op.inertia;
+    back_substitute(ConstMap<NA, NA>(data.cholesky_A.data(), nA, nA), dc_A);
+    back_substitute(ConstMap<NB, NB>(data.cholesky_B.data(), nB, nB), dc_B);
   }
 }
 
@@ -167,39 +368,9 @@ void compute_operational_space(const RelativeModel& model, const ArmTerms& arm_A
                                const ArmTerms& arm_B, const OperationalSpaceOptions& options,
                                RelativeData& data) {
   check_arm_sizes(model, arm_A, arm_B);
-  const int nA = model.dof_A();
-  const int nB = model.dof_B();
-  const bool identity = options.jacobian == RelativeJacobian::identity_wrench;
-  data.op_options = options;
-  data.op.jacobian = identity ? data.jacobian_identity_wrench : data.jacobian;
-  data.op.jdot_qdot = identity ? data.jdot_qdot_identity_wrench : data.jdot_qdot;
-
-  // A_i⁻¹ (Q_i J_i)ᵀ per arm, from one Cholesky factorisation of each arm's inertia.
-  factor_inertia(arm_A, "A", data.inertia_factor_A);
-  factor_inertia(arm_B, "B", data.inertia_factor_B);
-  data.minv_jt_A = data.op.jacobian.leftCols(nA).transpose();
-  data.inertia_factor_A.solveInPlace(data.minv_jt_A);
-  data.minv_jt_B = data.op.jacobian.rightCols(nB).transpose();
-  data.inertia_factor_B.solveInPlace(data.minv_jt_B);
-
-  if (options.inertia == InertiaFormula::exact) {
-    // Inverse inertias of the two arms add (compliances in series); one 6x6 inverse combines them.
-    Matrix6 inverse_inertia;
-    inverse_inertia.noalias() = data.op.jacobian.leftCols(nA) * data.minv_jt_A;
-    inverse_inertia.noalias() += data.op.jacobian.rightCols(nB) * data.minv_jt_B;
-    const Eigen::LLT<Matrix6> factor(inverse_inertia);
-    constexpr double kMinReciprocalCondition = 1e-12;
-    if (factor.info() != Eigen::Success || factor.rcond() < kMinReciprocalCondition) {
-      throw Error("relative Jacobian is singular here: the relative task-space inertia does not exist");
-    }
-    data.op.inertia = factor.solve(Matrix6::Identity());
-  } else {
-    paper_relative_inertia(model, arm_A, arm_B, options.jacobian, data.op.inertia);
-  }
-
-  // J̄ = A_T⁻¹ Jᵀ Λ, per arm.
-  data.op.dc_inverse.topRows(nA).noalias() = data.minv_jt_A * data.op.inertia;
-  data.op.dc_inverse.bottomRows(nB).noalias() = data.minv_jt_B * data.op.inertia;
+  with_sizes(model.dof_A(), model.dof_B(), [&](auto a, auto b) {
+    operational_space<decltype(a)::value, decltype(b)::value>(model, arm_A, arm_B, options, data);
+  });
 }
 
 void paper_relative_inertia(const RelativeModel& model, const ArmTerms& arm_A,
@@ -223,30 +394,62 @@ void null_space_projector(const RelativeData& data, Eigen::Ref<MatrixX> projecto
   if (projector.rows() != n || projector.cols() != n) {
     throw Error("null-space projector must be " + std::to_string(n) + "x" + std::to_string(n));
   }
+  if (!data.op_options.dc_inverse) {
+    throw Error("null-space projector needs J̄: compute the operational space with dc_inverse");
+  }
   projector.setIdentity();
   projector.noalias() -= data.op.jacobian.transpose() * data.op.dc_inverse.transpose();
 }
+
+namespace {
+
+template <int NA, int NB>
+void wrench_torque(const ArmTerms& arm_A, const ArmTerms& arm_B, RelativeData& data, const Vector6& wrench,
+                   const Eigen::Ref<const VectorX>& tau0_all, Eigen::Ref<VectorX> tau_all) {
+  constexpr int N = sum_of(NA, NB);
+  const int nA = arm_A.dof();
+  const int nB = arm_B.dof();
+  const ConstMap<6, N> J(data.op.jacobian.data(), 6, nA + nB);
+  MutableMap<N, 1> tau(tau_all.data(), nA + nB);
+  tau.noalias() = J.transpose() * wrench;
+  tau.template head<NA>(nA) += ConstMap<NA, 1>(arm_A.coriolis.data(), nA) + ConstMap<NA, 1>(arm_A.gravity.data(), nA);
+  tau.template segment<NB>(nA, nB) += ConstMap<NB, 1>(arm_B.coriolis.data(), nB) + ConstMap<NB, 1>(arm_B.gravity.data(), nB);
+  if (tau0_all.size() == 0) return;
+
+  // Nᵀ τ0 = τ0 − Jᵀ Λ Σ_i J_i A_i⁻¹ τ0_i, with J_i A_i⁻¹ τ0_i = Y_iᵀ (L_i⁻¹ τ0_i).
+  const ConstMap<N, 1> tau0(tau0_all.data(), nA + nB);
+  MutableMap<N, 1> z(data.joint_scratch.data(), nA + nB);
+  z = tau0;
+  auto z_A = z.template head<NA>(nA);
+  auto z_B = z.template segment<NB>(nA, nB);
+  forward_substitute(ConstMap<NA, NA>(data.cholesky_A.data(), nA, nA), z_A);
+  forward_substitute(ConstMap<NB, NB>(data.cholesky_B.data(), nB, nB), z_B);
+  Vector6 task_velocity;  // J A_T⁻¹ τ0
+  task_velocity.noalias() = ConstMap<NA, 6>(data.half_solved_jt_A.data(), nA, 6).transpose() * z_A;
+  task_velocity.noalias() += ConstMap<NB, 6>(data.half_solved_jt_B.data(), nB, 6).transpose() * z_B;
+  Vector6 task_part;
+  task_part.noalias() = data.op.inertia * task_velocity;
+  tau += tau0;
+  tau.noalias() -= J.transpose() * task_part;
+}
+
+}  // namespace
 
 void task_wrench_torque(const ArmTerms& arm_A, const ArmTerms& arm_B, RelativeData& data,
                         const Vector6& wrench, const Eigen::Ref<const VectorX>& tau0,
                         Eigen::Ref<VectorX> tau) {
   const Eigen::Index n = data.op.jacobian.cols();
-  const int nA = arm_A.dof();
-  const int nB = arm_B.dof();
+  if (arm_A.dof() + arm_B.dof() != n) {
+    throw Error("arm terms have " + std::to_string(arm_A.dof()) + " + " + std::to_string(arm_B.dof()) +
+                " joints, the relative data " + std::to_string(n));
+  }
   if (tau.size() != n) throw Error("tau must have " + std::to_string(n) + " entries");
   if (tau0.size() != 0 && tau0.size() != n) {
     throw Error("tau0 has " + std::to_string(tau0.size()) + " entries, expected " + std::to_string(n));
   }
-  tau.noalias() = data.op.jacobian.transpose() * wrench;
-  tau.head(nA) += arm_A.coriolis + arm_A.gravity;
-  tau.tail(nB) += arm_B.coriolis + arm_B.gravity;
-  if (tau0.size() != 0) {
-    // Nᵀ τ0 = τ0 − Jᵀ (J̄ᵀ τ0): two thin products instead of the n x n projector.
-    Vector6 task_part;
-    task_part.noalias() = data.op.dc_inverse.transpose() * tau0;
-    tau += tau0;
-    tau.noalias() -= data.op.jacobian.transpose() * task_part;
-  }
+  with_sizes(arm_A.dof(), arm_B.dof(), [&](auto a, auto b) {
+    wrench_torque<decltype(a)::value, decltype(b)::value>(arm_A, arm_B, data, wrench, tau0, tau);
+  });
 }
 
 void relative_torque(const ArmTerms& arm_A, const ArmTerms& arm_B, RelativeData& data,

@@ -1,6 +1,7 @@
 #include "reldyn/mujoco/mujoco_arm.hpp"
 
 #include <algorithm>
+#include <cmath>
 #include <memory>
 #include <vector>
 
@@ -15,7 +16,11 @@ namespace {
 
 int body_id(const mjModel* model, const std::string& name, const std::string& path) {
   const int id = mj_name2id(model, mjOBJ_BODY, name.c_str());
-  if (id < 0) throw Error(path + ": MuJoCo has no body for link '" + name + "'");
+  if (id < 0) {
+    throw Error(path + ": MuJoCo has no body for link '" + name +
+                "' (MuJoCo fuses fixed links into their parent unless the URDF says "
+                "<mujoco><compiler fusestatic=\"false\"/></mujoco>)");
+  }
   return id;
 }
 
@@ -63,7 +68,10 @@ MujocoArm::MujocoArm(const std::string& urdf_path, const std::string& base_link,
   std::unique_ptr<mjModel, void (*)(mjModel*)> guard(model, mj_deleteModel);
 
   // Base frame = MuJoCo world frame only if the base is the URDF root (welded at the origin).
-  const int base = body_id(model, base_link, urdf_path);
+  // MuJoCo fuses a static root link (no joint, e.g. massless) into its world body.
+  const int base = description.base_is_root && mj_name2id(model, mjOBJ_BODY, base_link.c_str()) < 0
+                       ? 0
+                       : body_id(model, base_link, urdf_path);
   if (model->body_parentid[base] != 0 || model->body_jntnum[base] != 0) {
     throw Error(urdf_path + ": MuJoCo backend needs base link '" + base_link +
                 "' to be the URDF root");
@@ -98,6 +106,34 @@ MujocoArm::MujocoArm(const std::string& urdf_path, const std::string& base_link,
     model->body_mass[b] = 0.0;
     std::fill_n(model->body_inertia + 3 * b, 3, 0.0);
     pruned = true;
+  }
+  // MuJoCo gives a link without <inertial> the mass of its geometry (inertiafromgeom); the URDF,
+  // and the other backends, give it none. The moving part of the arm must weigh the same.
+  {
+    double described = 0.0, loaded = 0.0;
+    bool moving = false;
+    for (const ChainJoint& joint : description.joints) {
+      moving = moving || joint.type != JointType::fixed;
+      if (moving) described += joint.child_inertia.mass;
+    }
+    for (int b = 1; b < model->nbody; ++b) {
+      if (on_chain[static_cast<std::size_t>(b)]) {
+        // bodies at or below the first moving body: those with a joint or a moving ancestor
+        int a = b;
+        bool below = false;
+        while (a > 0 && !below) {
+          below = model->body_jntnum[a] > 0;
+          a = model->body_parentid[a];
+        }
+        if (below) loaded += model->body_mass[b];
+      }
+    }
+    if (std::abs(loaded - described) > 1e-9 * std::max(1.0, described)) {
+      throw Error(urdf_path + ": MuJoCo's moving bodies weigh " + std::to_string(loaded) + " kg, the URDF's " +
+                  std::to_string(described) +
+                  " kg (a link without <inertial> but with geometry gets the geometry's mass in MuJoCo): "
+                  "give every link an <inertial> or use the kdl or fast backend");
+    }
   }
   const int tip = body_id(model, tip_link, urdf_path);
   impl_ = std::make_unique<Impl>(guard.release(), std::move(qpos_adr), std::move(dof_adr), tip);

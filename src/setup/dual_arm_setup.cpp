@@ -10,6 +10,7 @@
 #include <set>
 
 #include "reldyn/core/error.hpp"
+#include "reldyn/fast/fast_arm.hpp"
 #include "reldyn/kdl/kdl_arm.hpp"
 #include "reldyn/mujoco/mujoco_arm.hpp"
 
@@ -25,15 +26,17 @@ class SetupReader {
   explicit SetupReader(std::string file) : file_(std::move(file)) {}
 
   [[noreturn]] void fail(const std::string& key, const std::string& problem) const {
-    throw Error(file_ + ": " + (key.empty() ? "" : "'" + key + "' ") + problem);
+    std::string message = file_ + ": " + (key.empty() ? "" : "'" + key + "' ") + problem;
+    for (char& c : message) if (static_cast<unsigned char>(c) < 0x20) c = '?';  // one line, whatever the file says
+    throw Error(message);
   }
 
   void require_map(const YAML::Node& node, const std::string& key,
                    const std::set<std::string>& allowed, const std::set<std::string>& required) const {
     if (!node.IsMap()) fail(key, "must be a mapping");
     for (const auto& item : node) {
-      const std::string name = item.first.as<std::string>();
-      if (!allowed.count(name)) fail(join(key, name), "is not a known key");
+      const std::string name = item.first.IsScalar() ? item.first.Scalar() : "<non-scalar key>";
+      if (!item.first.IsScalar() || !allowed.count(name)) fail(join(key, name), "is not a known key");
     }
     for (const auto& name : required) {
       if (!node[name]) fail(join(key, name), "is missing");
@@ -86,7 +89,8 @@ ArmSetup read_arm(const SetupReader& reader, const YAML::Node& node, const std::
   ArmSetup arm;
   const fs::path urdf = reader.string(node["urdf"], key + ".urdf");
   arm.urdf = (urdf.is_absolute() ? urdf : (setup_dir / urdf).lexically_normal()).string();
-  if (!fs::is_regular_file(arm.urdf)) reader.fail(key + ".urdf", "names '" + arm.urdf + "', which does not exist");
+  std::error_code exists_error;  // e.g. a name too long for the file system: not a file either
+  if (!fs::is_regular_file(arm.urdf, exists_error)) reader.fail(key + ".urdf", "names '" + arm.urdf + "', which does not exist");
   arm.base_link = reader.string(node["base_link"], key + ".base_link");
   arm.tip_link = reader.string(node["tip_link"], key + ".tip_link");
   const std::string pose_key = key + ".base_in_world";
@@ -112,12 +116,13 @@ Vector3 DualArmSetup::gravity_in_base(const ArmSetup& arm) const {
 }
 
 DualArmSetup load_dual_arm_setup(const std::string& path) {
-  if (!fs::is_regular_file(path)) throw Error("cannot open setup file '" + path + "'");
+  std::error_code exists_error;
+  if (!fs::is_regular_file(path, exists_error)) throw Error("cannot open setup file '" + path + "'");
   YAML::Node root;
   try {
     root = YAML::LoadFile(path);
   } catch (const YAML::Exception& e) {
-    throw Error(path + ": malformed YAML at line " + std::to_string(e.mark.line + 1) + ": " + e.msg);
+    SetupReader(path).fail("", "malformed YAML at line " + std::to_string(e.mark.line + 1) + ": " + e.msg);
   }
   const SetupReader reader(path);
   reader.require_map(root, "", {"world", "arms"}, {"arms"});
@@ -143,6 +148,9 @@ std::unique_ptr<ArmModel> make_arm_model(const DualArmSetup& setup, const ArmSet
       break;
     case ArmBackend::mujoco:
       model = std::make_unique<MujocoArm>(arm.urdf, arm.base_link, arm.tip_link);
+      break;
+    case ArmBackend::fast:
+      model = std::make_unique<FastArm>(arm.urdf, arm.base_link, arm.tip_link);
       break;
   }
   model->set_gravity(setup.gravity_in_base(arm));

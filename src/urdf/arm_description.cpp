@@ -1,10 +1,12 @@
 #include "reldyn/urdf/arm_description.hpp"
 
 #include <algorithm>
+#include <cmath>
 #include <fstream>
 #include <limits>
 #include <sstream>
 
+#include <Eigen/Eigenvalues>
 #include <Eigen/Geometry>
 #include <console_bridge/console.h>
 #include <tinyxml2.h>
@@ -37,6 +39,41 @@ BodyInertia to_inertia(const urdf::Link& link) {
   body.com = frame.position;
   body.rotational = frame.rotation * inertia * frame.rotation.transpose();
   return body;
+}
+
+std::string number_text(double v) {
+  std::ostringstream out;
+  out << v;
+  return out.str();
+}
+
+// A link's <inertial> must be a physical rigid body (every backend then agrees on it; MuJoCo
+// would reject some of these, KDL and the fast backend would silently compute with them):
+// finite, mass ≥ 0, no rotational inertia without mass, and a symmetric positive semidefinite
+// tensor whose principal moments satisfy the triangle inequality I_a + I_b ≥ I_c.
+void check_inertia(const BodyInertia& body, const std::string& link, const std::string& path) {
+  const std::string where = path + ": link '" + link + "' ";
+  if (!std::isfinite(body.mass) || !body.com.allFinite() || !body.rotational.allFinite()) {
+    throw Error(where + "has a non-finite <inertial> value");
+  }
+  if (body.mass < 0.0) throw Error(where + "has a negative mass (" + number_text(body.mass) + " kg)");
+  const double scale = body.rotational.cwiseAbs().maxCoeff();
+  if (body.mass == 0.0) {
+    if (scale > 0.0) throw Error(where + "has rotational inertia but zero mass");
+    return;
+  }
+  const Eigen::SelfAdjointEigenSolver<Matrix3> eigen(body.rotational, Eigen::EigenvaluesOnly);
+  const Vector3 moments = eigen.eigenvalues();  // ascending
+  const double tolerance = 1e-9 * scale;
+  if (moments(0) < -tolerance) {
+    throw Error(where + "has an inertia tensor that is not positive semidefinite (principal moment " +
+                number_text(moments(0)) + " kg·m²)");
+  }
+  if (moments(0) + moments(1) < moments(2) - 1e-6 * scale) {
+    throw Error(where + "has principal moments of inertia (" + number_text(moments(0)) + ", " +
+                number_text(moments(1)) + ", " + number_text(moments(2)) +
+                ") that violate the triangle inequality: no rigid body has them");
+  }
 }
 
 std::string type_name(int type) {
@@ -121,6 +158,7 @@ ArmDescription load_arm_description(const std::string& urdf_path, const std::str
   description.urdf_path = urdf_path;
   description.base_link = base_link;
   description.tip_link = tip_link;
+  description.base_is_root = model->getRoot() && model->getRoot()->name == base_link;
 
   // Walk up from the tip; reaching the root without meeting the base means the tip is elsewhere.
   if (tip_link == base_link) {
@@ -138,6 +176,22 @@ ArmDescription load_arm_description(const std::string& urdf_path, const std::str
     link = model->getLink(joint->parent_link_name);
   }
   std::reverse(description.joints.begin(), description.joints.end());
+
+  // A moving joint that carries no mass and no inertia (everything from its child link to the
+  // tip is massless) has a zero row and column in A, at every configuration: no backend can
+  // give it dynamics. Say so here, once, instead of "A is not positive definite" every cycle.
+  double mass = 0.0;
+  bool rotational = false;
+  for (auto joint = description.joints.rbegin(); joint != description.joints.rend(); ++joint) {
+    check_inertia(joint->child_inertia, joint->child_link, urdf_path);
+    mass += joint->child_inertia.mass;
+    rotational = rotational || joint->child_inertia.rotational.cwiseAbs().maxCoeff() > 0.0;
+    if (joint->type != JointType::fixed && !(mass > 0.0) && !rotational) {
+      throw Error(urdf_path + ": joint '" + joint->name + "' moves no mass: every link from '" +
+                  joint->child_link + "' to the tip '" + tip_link +
+                  "' is massless, so the joint-space inertia is singular");
+    }
+  }
   return description;
 }
 

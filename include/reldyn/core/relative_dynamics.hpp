@@ -13,8 +13,6 @@
 //   relative_torque(model, terms_A, terms_B, data, u, tau0, tau);
 #pragma once
 
-#include <Eigen/Cholesky>
-
 #include "reldyn/core/arm_model.hpp"
 
 namespace reldyn {
@@ -31,9 +29,29 @@ enum class InertiaFormula {
   paper,  // eq. 17, Σ_i Q_i⁻ᵀ J_i⁺ᵀ A_i J_i⁺ Q_i⁻¹: reproduces the paper, not a true inertia
 };
 
+// What the exact inertia does where Λ⁻¹ = J A_T⁻¹ Jᵀ is (nearly) singular, i.e. where the
+// relative Jacobian loses rank (docs/reliability.md). σ denotes the eigenvalues of Λ⁻¹
+// (1/kg along translations, 1/(kg·m²) along rotations) and σ_min
+// OperationalSpaceOptions::min_eigenvalue; with either regularisation ‖Λ‖₂ ≤ 1/σ_min, so the
+// task wrench Λ (u − J̇q̇) stays bounded for a bounded command.
+enum class SingularityHandling {
+  none,    // Λ = (Λ⁻¹)⁻¹ exactly; throws reldyn::Error where Λ⁻¹ is singular (rcond₁ < 1e-12)
+  clamp,   // Λ = V diag(1 / max(σ, σ_min)) Vᵀ: exact wherever every σ ≥ σ_min; costs a 6x6
+           // eigen-decomposition only in cycles where 1/‖Λ‖₁ < σ_min (near a singularity)
+  damped,  // Λ = (Λ⁻¹ + σ_min I)⁻¹: smooth everywhere, biased everywhere (relative error ≈ σ_min/σ)
+};
+
 struct OperationalSpaceOptions {
   RelativeJacobian jacobian = RelativeJacobian::relative;
   InertiaFormula inertia = InertiaFormula::exact;
+  // Fill op.dc_inverse (J̄). The torque functions do not need it; a control cycle saves about
+  // a third of compute_operational_space without it. null_space_projector() needs it.
+  bool dc_inverse = true;
+  // Exact inertia only (the paper's eq. 17 uses pseudoinverses and never throws).
+  SingularityHandling singularity = SingularityHandling::none;
+  // σ_min for clamp and damped: finite and > 0. The default bounds the task-space inertia by
+  // 1000 kg (kg·m²); on the dual LWR 4+ σ ≥ 0.068 over 300 random configurations (docs/reliability.md).
+  double min_eigenvalue = 1e-3;
 };
 
 // The constant part: arm sizes and how B's base is mounted in A's base.
@@ -59,7 +77,16 @@ struct OperationalSpaceMatrices {
   Vector6 jdot_qdot;     // J̇ q̇ of that Jacobian
   Matrix6 inertia;       // Λ (6 x 6), per OperationalSpaceOptions::inertia
   MatrixX6 dc_inverse;   // J̄ = A_T⁻¹ Jᵀ Λ (n x 6), the dynamically consistent inverse (eq. 8)
+  // Exact inertia: the 1-norm condition number ‖Λ⁻¹‖₁ ‖Λ‖₁ of the model's own (unregularised)
+  // Λ⁻¹, within a factor 6 of the 2-norm one; kMaxConditionNumber where Λ⁻¹ is not positive
+  // definite. 0 for the paper's formula.
+  double condition_number = 0.0;
+  // True when the singularity handling changed Λ in the last compute_operational_space().
+  bool regularised = false;
 };
+
+// The largest condition_number reported (1/ε of double): "numerically singular".
+inline constexpr double kMaxConditionNumber = 4.503599627370496e15;
 
 // The workspace: every output and every scratch buffer, sized once for a model, so that the
 // per-cycle functions below never allocate.
@@ -79,9 +106,11 @@ struct RelativeData {
   OperationalSpaceMatrices op;
   OperationalSpaceOptions op_options;
 
-  // Scratch: per-arm Cholesky factors of A_i and A_i⁻¹ (Q_i J_i)ᵀ.
-  Eigen::LLT<MatrixX> inertia_factor_A, inertia_factor_B;
-  MatrixX6 minv_jt_A, minv_jt_B;
+  // Scratch, per arm: the Cholesky factor L_i of A_i = L_i L_iᵀ (lower triangle), the
+  // half-solved Jacobian L_i⁻¹ (Q_i J_i)ᵀ of op.jacobian, and a joint-space vector.
+  MatrixX cholesky_A, cholesky_B;
+  MatrixX6 half_solved_jt_A, half_solved_jt_B;
+  VectorX joint_scratch;
 };
 
 // Fills position, rotation, velocity, both Jacobians and both drift terms. dq = [q̇_A; q̇_B].
@@ -91,7 +120,8 @@ void compute_relative_kinematics(const RelativeModel& model, const ArmTerms& arm
 
 // Fills data.op for the chosen Jacobian and inertia formula. Needs the kinematics first.
 // Throws reldyn::Error if an arm's joint inertia is not positive definite, or (exact
-// formula) if the relative Jacobian has lost rank so that Λ does not exist.
+// formula, SingularityHandling::none) if the relative Jacobian has lost rank so that Λ does
+// not exist, or if min_eigenvalue is not finite and > 0 for clamp/damped.
 void compute_operational_space(const RelativeModel& model, const ArmTerms& arm_A,
                                const ArmTerms& arm_B, const OperationalSpaceOptions& options,
                                RelativeData& data);
@@ -102,10 +132,12 @@ void paper_relative_inertia(const RelativeModel& model, const ArmTerms& arm_A,
                             const ArmTerms& arm_B, RelativeJacobian jacobian, Matrix6& inertia);
 
 // Nᵀ = I − Jᵀ J̄ᵀ ((n x n)) of data.op: torques through it cause no relative acceleration.
+// Needs J̄ (OperationalSpaceOptions::dc_inverse).
 void null_space_projector(const RelativeData& data, Eigen::Ref<MatrixX> projector);
 
 // Joint torques for a task wrench F in {2} ([force; moment]) plus a null-space torque τ0:
-//   τ = Jᵀ F + Nᵀ τ0 + h + g  (Nᵀ τ0 applied without forming Nᵀ). tau0 may be empty (= 0).
+//   τ = Jᵀ F + Nᵀ τ0 + h + g. tau0 may be empty (= 0). Nᵀ τ0 = τ0 − Jᵀ Λ J A_T⁻¹ τ0 is applied
+// through the per-arm Cholesky factors, without forming Nᵀ or needing J̄.
 void task_wrench_torque(const ArmTerms& arm_A, const ArmTerms& arm_B, RelativeData& data,
                         const Vector6& wrench, const Eigen::Ref<const VectorX>& tau0,
                         Eigen::Ref<VectorX> tau);

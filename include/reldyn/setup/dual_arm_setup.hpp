@@ -17,7 +17,7 @@
 
 namespace reldyn {
 
-enum class ArmBackend { kdl, mujoco };
+enum class ArmBackend { kdl, mujoco, fast };
 
 struct ArmSetup {
   std::string urdf;       // resolved path (opens from the current directory)

@@ -34,6 +34,7 @@ struct ArmDescription {
   std::string base_link;
   std::string tip_link;
   std::vector<ChainJoint> joints;  // base to tip, fixed joints included
+  bool base_is_root = false;       // base_link is the URDF's root link
 
   // Joint names and limits of the moving joints, in order.
   ArmInfo info() const;

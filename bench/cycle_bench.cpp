@@ -1,0 +1,239 @@
+#include "cycle_bench.hpp"
+
+#include <algorithm>
+#include <chrono>
+#include <functional>
+#include <random>
+
+#include "allocation_counter.hpp"
+#include "reldyn/core/error.hpp"
+#include "reldyn/setup/dual_arm_setup.hpp"
+
+namespace reldyn::bench {
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+// A measured function of the state index.
+struct Case {
+  std::string name;
+  std::function<void(int)> run;
+  std::vector<double> samples;  // ns per call, one per batch
+};
+
+Timing summarize(std::vector<double> samples) {
+  std::sort(samples.begin(), samples.end());
+  const auto at = [&](double fraction) {
+    return samples[static_cast<std::size_t>(fraction * static_cast<double>(samples.size() - 1) + 0.5)];
+  };
+  return {at(0.5), samples.front(), at(0.1), at(0.9)};
+}
+
+// Warm-up, then interleaved batches of every case.
+void measure(std::vector<Case>& cases, const BenchConfig& config) {
+  const int states = config.states;
+  for (Case& c : cases) {
+    for (int i = 0; i < config.warmup; ++i) c.run(i % states);
+    c.samples.reserve(static_cast<std::size_t>(config.batches));
+  }
+  int state = 0;
+  for (int b = 0; b < config.batches; ++b) {
+    for (Case& c : cases) {
+      const Clock::time_point start = Clock::now();
+      for (int i = 0; i < config.batch_size; ++i) c.run((state + i) % states);
+      const Clock::time_point stop = Clock::now();
+      c.samples.push_back(std::chrono::duration<double, std::nano>(stop - start).count() / config.batch_size);
+    }
+    state = (state + config.batch_size) % states;
+  }
+}
+
+std::vector<NamedTiming> summaries(const std::vector<Case>& cases) {
+  std::vector<NamedTiming> out;
+  for (const Case& c : cases) out.push_back({c.name, summarize(c.samples)});
+  return out;
+}
+
+VectorX random_within_limits(const ArmModel& arm, std::mt19937& rng, double fraction) {
+  const JointLimits& lim = arm.info().limits;
+  VectorX q(arm.dof());
+  for (int i = 0; i < arm.dof(); ++i) {
+    const double lo = std::isfinite(lim.lower[i]) ? lim.lower[i] : -3.0;
+    const double hi = std::isfinite(lim.upper[i]) ? lim.upper[i] : 3.0;
+    const double mid = 0.5 * (lo + hi), half = 0.5 * fraction * (hi - lo);
+    q[i] = std::uniform_real_distribution<double>(mid - half, mid + half)(rng);
+  }
+  return q;
+}
+
+struct Backend {
+  const char* name;
+  ArmBackend backend;
+};
+constexpr Backend kBackends[] = {{"reldyn", ArmBackend::fast}, {"kdl", ArmBackend::kdl}, {"mujoco", ArmBackend::mujoco}};
+
+}  // namespace
+
+HybridControllerConfig bench_controller_config(const DualArm& dual_arm) {
+  const int n = dual_arm.dof();
+  HybridControllerConfig c;
+  c.op.dc_inverse = false;
+  c.position_axes = Vector3(1.0, 1.0, 0.0);
+  c.kp << 400, 400, 400, 300, 300, 300;
+  c.kv << 40, 40, 40, 35, 35, 35;
+  c.kp_force = Vector6::Constant(0.5);
+  c.ki_force = Vector6::Constant(5.0);
+  c.kd_force = Vector6::Constant(2.0);
+  c.posture_kp = VectorX::Constant(n, 10.0);
+  c.posture_kd = VectorX::Constant(n, 2.0);
+  c.absolute_task = true;
+  c.absolute_kp << 200, 200, 200, 20, 20, 20;
+  c.absolute_kd << 20, 20, 20, 2, 2, 2;
+  c.torque_limit.resize(n);
+  c.torque_limit << dual_arm.arm_A().info().limits.effort, dual_arm.arm_B().info().limits.effort;
+  for (Eigen::Index i = 0; i < n; ++i) {
+    if (!(c.torque_limit[i] > 0.0)) c.torque_limit[i] = 100.0;  // URDF without an effort limit
+  }
+  return c;
+}
+
+std::vector<CycleInput> bench_inputs(DualArm& dual_arm, int count) {
+  std::mt19937 rng(20240);
+  std::uniform_real_distribution<double> unit(-1.0, 1.0);
+  DualArmData data = dual_arm.make_data();
+  std::vector<CycleInput> inputs;
+  while (static_cast<int>(inputs.size()) < count) {
+    CycleInput in;
+    in.q.resize(dual_arm.dof());
+    in.q << random_within_limits(dual_arm.arm_A(), rng, 0.8), random_within_limits(dual_arm.arm_B(), rng, 0.8);
+    in.dq = 0.5 * VectorX::NullaryExpr(dual_arm.dof(), [&] { return unit(rng); });
+    try {
+      dual_arm.compute(in.q, in.dq, OperationalSpaceOptions{}, data);
+    } catch (const Error&) {
+      continue;  // the relative task is singular here
+    }
+    in.ft.force = Vector3(unit(rng), unit(rng), 10.0 + unit(rng));
+    in.ft.torque = 0.1 * Vector3(unit(rng), unit(rng), unit(rng));
+    in.target.position = data.relative.position + 0.01 * Vector3(unit(rng), unit(rng), unit(rng));
+    in.target.rotation = data.relative.rotation;
+    in.target.wrench << 0.0, 0.0, 10.0, 0.0, 0.0, 0.0;
+    in.absolute.pose = data.arm_A.tip;
+    inputs.push_back(in);
+  }
+  return inputs;
+}
+
+BenchResult run_bench(const BenchConfig& config) {
+  if (config.warmup < 0 || config.batches < 1 || config.batch_size < 1 || config.states < 1) {
+    throw Error("bench: warm-up must be >= 0, batches, batch size and states >= 1");
+  }
+  const DualArmSetup setup = load_dual_arm_setup(config.setup_path);
+  DualArm reference = make_dual_arm(setup, ArmBackend::fast);
+  const std::vector<CycleInput> inputs = bench_inputs(reference, config.states);
+  const HybridControllerConfig controller_config = bench_controller_config(reference);
+  const int n = reference.dof();
+  const int nA = reference.arm_A().dof();
+  const int nB = reference.arm_B().dof();
+
+  // Per backend: a controller (the control cycle) and a dual arm + workspace (the model cycle).
+  struct PerBackend {
+    std::unique_ptr<HybridController> controller;
+    std::unique_ptr<DualArm> dual_arm;
+    std::unique_ptr<DualArmData> data;
+  };
+  std::vector<PerBackend> backends;
+  for (const Backend& b : kBackends) {
+    PerBackend pb;
+    pb.controller = std::make_unique<HybridController>(make_dual_arm(setup, b.backend), controller_config);
+    pb.controller->reset(inputs.front().q);
+    pb.dual_arm = std::make_unique<DualArm>(make_dual_arm(setup, b.backend));
+    pb.data = std::make_unique<DualArmData>(pb.dual_arm->make_data());
+    backends.push_back(std::move(pb));
+  }
+  VectorX tau(n);
+  const Vector6 u = Vector6::Constant(0.5);
+  const VectorX tau0 = VectorX::Constant(n, 1.0);
+
+  std::vector<Case> cycle, model_cycle;
+  for (std::size_t k = 0; k < backends.size(); ++k) {
+    HybridController* controller = backends[k].controller.get();
+    cycle.push_back({kBackends[k].name, [&inputs, controller](int s) {
+                       const CycleInput& in = inputs[static_cast<std::size_t>(s)];
+                       controller->step(in.q, in.dq, in.ft, in.target, &in.absolute);
+                     }, {}});
+    DualArm* dual = backends[k].dual_arm.get();
+    DualArmData* data = backends[k].data.get();
+    model_cycle.push_back({kBackends[k].name, [&, dual, data](int s) {
+                             const CycleInput& in = inputs[static_cast<std::size_t>(s)];
+                             dual->compute(in.q, in.dq, OperationalSpaceOptions{}, *data);
+                             relative_torque(data->arm_A, data->arm_B, data->relative, u, tau0, tau);
+                           }, {}});
+  }
+
+  // Stages, on one workspace fed by the fast backend's terms of the same state.
+  DualArm& fast = *backends[0].dual_arm;
+  std::vector<ArmTerms> terms_A(inputs.size(), ArmTerms(nA)), terms_B(inputs.size(), ArmTerms(nB));
+  for (std::size_t s = 0; s < inputs.size(); ++s) {
+    fast.arm_A().compute(inputs[s].q.head(nA), inputs[s].dq.head(nA), terms_A[s]);
+    fast.arm_B().compute(inputs[s].q.tail(nB), inputs[s].dq.tail(nB), terms_B[s]);
+  }
+  RelativeData relative(fast.model());
+  const HybridControllerModel controller_model(fast.model(), controller_config);
+  HybridControllerData controller_data(controller_model);
+  reset_controller(controller_model, inputs.front().q, controller_data);
+  OperationalSpaceOptions with_dc_inverse;
+  std::vector<Case> stages;
+  for (std::size_t k = 0; k < backends.size(); ++k) {
+    DualArm* dual = backends[k].dual_arm.get();
+    ArmTerms* out_A = &backends[k].data->arm_A;
+    ArmTerms* out_B = &backends[k].data->arm_B;
+    stages.push_back({std::string("arm_terms_") + (k == 0 ? "fast" : kBackends[k].name) + "_both_arms",
+                      [&, dual, out_A, out_B](int s) {
+                        const CycleInput& in = inputs[static_cast<std::size_t>(s)];
+                        dual->arm_A().compute(in.q.head(nA), in.dq.head(nA), *out_A);
+                        dual->arm_B().compute(in.q.tail(nB), in.dq.tail(nB), *out_B);
+                      }, {}});
+  }
+  const auto at = [](const std::vector<ArmTerms>& terms, int s) -> const ArmTerms& {
+    return terms[static_cast<std::size_t>(s)];
+  };
+  stages.push_back({"relative_kinematics", [&](int s) {
+                      compute_relative_kinematics(fast.model(), at(terms_A, s), at(terms_B, s),
+                                                  inputs[static_cast<std::size_t>(s)].dq, relative);
+                    }, {}});
+  stages.push_back({"operational_space", [&](int s) {
+                      compute_operational_space(fast.model(), at(terms_A, s), at(terms_B, s), controller_config.op, relative);
+                    }, {}});
+  stages.push_back({"operational_space_with_dc_inverse", [&](int s) {
+                      compute_operational_space(fast.model(), at(terms_A, s), at(terms_B, s), with_dc_inverse, relative);
+                    }, {}});
+  stages.push_back({"relative_torque_with_null_space", [&](int s) {
+                      relative_torque(at(terms_A, s), at(terms_B, s), relative, u, tau0, tau);
+                    }, {}});
+  stages.push_back({"hybrid_control_step", [&](int s) {
+                      const CycleInput& in = inputs[static_cast<std::size_t>(s)];
+                      hybrid_control_step(controller_model, at(terms_A, s), at(terms_B, s), in.q, in.dq, in.ft,
+                                          in.target, &in.absolute, controller_data);
+                    }, {}});
+
+  BenchResult result;
+  result.config = config;
+  // Allocations: after one warm-up pass over the states, count a full pass of cycles.
+  for (Case& c : cycle) {
+    for (int s = 0; s < config.states; ++s) c.run(s);
+    const int calls = std::max(config.states, 1000);
+    const std::uint64_t before = allocation_count();
+    for (int i = 0; i < calls; ++i) c.run(i % config.states);
+    result.allocations_per_cycle.push_back({c.name, static_cast<double>(allocation_count() - before) / calls});
+  }
+  measure(cycle, config);
+  measure(model_cycle, config);
+  measure(stages, config);
+  result.cycle = summaries(cycle);
+  result.model_cycle = summaries(model_cycle);
+  result.stages = summaries(stages);
+  return result;
+}
+
+}  // namespace reldyn::bench

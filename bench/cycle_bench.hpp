@@ -1,0 +1,70 @@
+// `reldyn bench`: the whole dual-arm control cycle and its stages, timed with three per-arm
+// backends (fast, KDL, MuJoCo) in one process and one run, so that ratios are comparable.
+//
+// Method: every measured function runs first for `warmup` calls, then `batches` batches of
+// `batch_size` calls each; the backends' batches are interleaved so that machine noise hits
+// them alike. A batch's time per call is one sample; the report gives the median, the minimum
+// and the 10th–90th percentile spread over batches. Calls cycle through `states` random states
+// (q, q̇, F/T reading, target) drawn once, so that no branch or cache sees one input only.
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include "reldyn/control/hybrid_controller.hpp"
+#include "reldyn/core/dual_arm.hpp"
+
+namespace reldyn::bench {
+
+struct BenchConfig {
+  std::string setup_path;
+  int warmup = 2000;
+  int batches = 41;
+  int batch_size = 250;
+  int states = 64;
+};
+
+// Per call, over batches (ns).
+struct Timing {
+  double median = 0.0, min = 0.0, p10 = 0.0, p90 = 0.0;
+};
+
+struct NamedTiming {
+  std::string name;
+  Timing timing;
+};
+
+struct BenchResult {
+  BenchConfig config;
+  // HybridController::step (both arms' terms, relative model, hybrid law, null space,
+  // saturation) per backend: "reldyn" (fast backend), "kdl", "mujoco".
+  std::vector<NamedTiming> cycle;
+  // The model cycle of the reference measurements: DualArm::compute (terms, J_R, Λ_R, J̄) and
+  // relative_torque with a null-space torque, per backend.
+  std::vector<NamedTiming> model_cycle;
+  // The stages of the control cycle with the fast backend, and the other backends' arm terms.
+  std::vector<NamedTiming> stages;
+  // Heap allocations per control cycle after warm-up, per backend.
+  std::vector<std::pair<std::string, double>> allocations_per_cycle;
+};
+
+// One control cycle's inputs.
+struct CycleInput {
+  VectorX q, dq;
+  FtReading ft;
+  RelativeTarget target;
+  AbsoluteTarget absolute;
+};
+
+// The controller the benchmark runs: hybrid position/force on the relative task (force along
+// the task z axis), posture PD and absolute task of arm A in the null space, torque limits from
+// the URDFs; J̄ is not formed (the torques do not need it).
+HybridControllerConfig bench_controller_config(const DualArm& dual_arm);
+
+// `count` seeded random states inside 0.8 of the joint limits, at which the relative task is
+// regular, with targets near the current relative pose.
+std::vector<CycleInput> bench_inputs(DualArm& dual_arm, int count);
+
+BenchResult run_bench(const BenchConfig& config);
+
+}  // namespace reldyn::bench

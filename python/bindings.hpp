@@ -1,0 +1,30 @@
+// Shared by the module's translation units: the CLI-compatible input checks, and the
+// entry points of the controller and simulation bindings.
+#pragma once
+
+#include <pybind11/pybind11.h>
+
+#include <optional>
+#include <string>
+
+#include "reldyn/core/dual_arm.hpp"
+
+namespace reldyn::python {
+
+// A vector argument checked like the CLI checks `option`: every entry finite, then the size;
+// None gives zeros. Throws reldyn::Error with the CLI's message.
+VectorX checked(const char* option, const std::optional<VectorX>& v, Eigen::Index size);
+
+// jacobian "relative" | "identity_wrench", inertia "exact" | "paper". Throws reldyn::Error.
+OperationalSpaceOptions parse_options(const std::string& jacobian, const std::string& inertia);
+
+// The C++ dual arm inside a reldyn.DualArm.
+DualArm& dual_arm_of(pybind11::handle dual_arm);
+
+// reldyn.Controller (reldyn_control).
+void bind_control(pybind11::module_& m);
+
+// reldyn.run_scenario, reldyn.scenario_runs (reldyn_sim).
+void bind_sim(pybind11::module_& m);
+
+}  // namespace reldyn::python

@@ -1,0 +1,361 @@
+// The Python module `reldyn`: the dual arm from a setup file, its modular terms and the eq. (6)
+// torque, as numpy arrays. It mirrors `reldyn terms` (docs/cli.md): the same keys, the same
+// defaults, and reldyn.Error with the very message the CLI prints after "reldyn: error: ".
+#include <pybind11/eigen.h>
+#include <pybind11/pybind11.h>
+#include <pybind11/stl.h>
+
+#include <cmath>
+#include <optional>
+#include <string>
+
+#include "bindings.hpp"
+#include "reldyn/core/error.hpp"
+#include "reldyn/setup/dual_arm_setup.hpp"
+
+namespace py = pybind11;
+
+namespace reldyn::python {
+
+namespace {
+
+// One arm's entry of `reldyn terms` ("arms.A" / "arms.B").
+struct ArmResult {
+  std::string urdf, base_link, tip_link;
+  Pose base_in_world;
+  Vector3 gravity_base;
+  Vector3 p;
+  Matrix3 R;
+  Matrix6X J;
+  Vector6 Jdot_qdot;
+  MatrixX M;
+  VectorX h, g;
+};
+
+struct TermsResult {
+  Vector3 p_rel;
+  Matrix3 R_rel;
+  Matrix6X J_R, J_R_identity_wrench;
+  Vector6 Jdot_qdot_R, Jdot_qdot_R_identity_wrench;
+  Matrix6 Lambda_R, Lambda_R_paper;
+  MatrixX6 Jbar_R;
+  MatrixX null_space;
+  VectorX tau;
+  ArmResult A, B;
+};
+
+ArmBackend parse_backend(const std::string& name) {
+  if (name == "kdl") return ArmBackend::kdl;
+  if (name == "mujoco") return ArmBackend::mujoco;
+  if (name == "fast") return ArmBackend::fast;
+  throw Error("unknown backend '" + name + "' (kdl, mujoco or fast)");
+}
+
+ArmResult arm_result(const DualArmSetup& setup, const ArmSetup& arm, const ArmTerms& terms) {
+  return {arm.urdf,           arm.base_link,       arm.tip_link,      arm.base_in_world,
+          setup.gravity_in_base(arm), terms.tip.position, terms.tip.rotation, terms.jacobian,
+          terms.jdot_qdot,    terms.inertia,       terms.coriolis,    terms.gravity};
+}
+
+// A setup's dual arm with its workspace: what one `reldyn terms` call builds, kept alive.
+class PyDualArm {
+ public:
+  PyDualArm(const std::string& setup_path, const std::string& backend)
+      : setup_(load_dual_arm_setup(setup_path)),
+        backend_(backend),
+        dual_arm_(make_dual_arm(setup_, parse_backend(backend))),
+        data_(dual_arm_.make_data()) {}
+
+  const DualArmSetup& setup() const { return setup_; }
+  const std::string& backend() const { return backend_; }
+  DualArm& dual_arm() { return dual_arm_; }
+  const DualArm& dual_arm() const { return dual_arm_; }
+
+  TermsResult terms(const VectorX& q, const std::optional<VectorX>& dq, const std::optional<VectorX>& u) {
+    compute(q, dq, OperationalSpaceOptions{});
+    const Vector6 u6 = checked("--u", u, 6);
+    TermsResult out;
+    const RelativeData& rel = data_.relative;
+    out.p_rel = rel.position;
+    out.R_rel = rel.rotation;
+    out.J_R = rel.jacobian;
+    out.J_R_identity_wrench = rel.jacobian_identity_wrench;
+    out.Jdot_qdot_R = rel.jdot_qdot;
+    out.Jdot_qdot_R_identity_wrench = rel.jdot_qdot_identity_wrench;
+    out.Lambda_R = rel.op.inertia;
+    paper_relative_inertia(dual_arm_.model(), data_.arm_A, data_.arm_B, RelativeJacobian::relative,
+                           out.Lambda_R_paper);
+    out.Jbar_R = rel.op.dc_inverse;
+    out.null_space.resize(dof(), dof());
+    null_space_projector(rel, out.null_space);
+    out.tau.resize(dof());
+    relative_torque(data_.arm_A, data_.arm_B, data_.relative, u6, VectorX(), out.tau);
+    out.A = arm_result(setup_, setup_.arm_A, data_.arm_A);
+    out.B = arm_result(setup_, setup_.arm_B, data_.arm_B);
+    return out;
+  }
+
+  VectorX torque(const VectorX& q, const std::optional<VectorX>& dq, const std::optional<VectorX>& u,
+                 const std::optional<VectorX>& tau0, const std::string& jacobian, const std::string& inertia) {
+    OperationalSpaceOptions options = parse_options(jacobian, inertia);
+    options.dc_inverse = false;  // the torque does not need J̄
+    compute(q, dq, options);
+    const Vector6 u6 = checked("--u", u, 6);
+    const VectorX t0 = checked("--tau0", tau0, dof());
+    VectorX tau(dof());
+    relative_torque(data_.arm_A, data_.arm_B, data_.relative, u6, t0, tau);
+    return tau;
+  }
+
+  int dof() const { return dual_arm_.dof(); }
+
+ private:
+  void compute(const VectorX& q, const std::optional<VectorX>& dq, const OperationalSpaceOptions& options) {
+    const VectorX qv = checked("--q", q, dof());
+    const VectorX dqv = checked("--dq", dq, dof());
+    dual_arm_.compute(qv, dqv, options, data_);
+  }
+
+  DualArmSetup setup_;
+  std::string backend_;
+  DualArm dual_arm_;
+  DualArmData data_;
+};
+
+// Limits of both arms, q = [q_A; q_B] order.
+py::dict joint_limits(const DualArm& d) {
+  const JointLimits& a = d.arm_A().info().limits;
+  const JointLimits& b = d.arm_B().info().limits;
+  auto cat = [](const VectorX& x, const VectorX& y) {
+    VectorX v(x.size() + y.size());
+    v << x, y;
+    return v;
+  };
+  py::dict out;
+  out["lower"] = cat(a.lower, b.lower);
+  out["upper"] = cat(a.upper, b.upper);
+  out["velocity"] = cat(a.velocity, b.velocity);
+  out["effort"] = cat(a.effort, b.effort);
+  return out;
+}
+
+std::vector<std::string> joint_names(const DualArm& d) {
+  std::vector<std::string> names = d.arm_A().info().joint_names;
+  const auto& b = d.arm_B().info().joint_names;
+  names.insert(names.end(), b.begin(), b.end());
+  return names;
+}
+
+py::dict pose_dict(const Pose& pose) {
+  py::dict d;
+  d["p"] = pose.position;
+  d["R"] = pose.rotation;
+  return d;
+}
+
+py::dict arm_dict(const ArmResult& a) {
+  py::dict d;
+  d["urdf"] = a.urdf;
+  d["base_link"] = a.base_link;
+  d["tip_link"] = a.tip_link;
+  d["base_in_world"] = pose_dict(a.base_in_world);
+  d["gravity_base"] = a.gravity_base;
+  d["p"] = a.p;
+  d["R"] = a.R;
+  d["J"] = a.J;
+  d["Jdot_qdot"] = a.Jdot_qdot;
+  d["M"] = a.M;
+  d["h"] = a.h;
+  d["g"] = a.g;
+  return d;
+}
+
+// The CLI's JSON object, with numpy arrays for the nested lists.
+py::dict terms_dict(const TermsResult& t) {
+  py::dict d;
+  d["p_rel"] = t.p_rel;
+  d["R_rel"] = t.R_rel;
+  d["J_R"] = t.J_R;
+  d["J_R_identity_wrench"] = t.J_R_identity_wrench;
+  d["Jdot_qdot_R"] = t.Jdot_qdot_R;
+  d["Lambda_R"] = t.Lambda_R;
+  d["Lambda_R_paper"] = t.Lambda_R_paper;
+  d["tau"] = t.tau;
+  py::dict arms;
+  arms["A"] = arm_dict(t.A);
+  arms["B"] = arm_dict(t.B);
+  d["arms"] = arms;
+  return d;
+}
+
+}  // namespace
+
+VectorX checked(const char* option, const std::optional<VectorX>& v, Eigen::Index size) {
+  if (!v) return VectorX::Zero(size);
+  for (Eigen::Index i = 0; i < v->size(); ++i) {
+    const double x = (*v)(i);
+    if (!std::isfinite(x)) {
+      // The CLI quotes the token it read; Python's spelling of the value is the same token.
+      const std::string token = std::isnan(x) ? "nan" : (x > 0 ? "inf" : "-inf");
+      throw Error(std::string(option) + " entry " + std::to_string(i + 1) + " '" + token + "' is not finite");
+    }
+  }
+  if (v->size() != size) {
+    throw Error(std::string(option) + " has " + std::to_string(v->size()) + " values, expected " +
+                std::to_string(size));
+  }
+  return *v;
+}
+
+OperationalSpaceOptions parse_options(const std::string& jacobian, const std::string& inertia) {
+  OperationalSpaceOptions options;
+  if (jacobian == "identity_wrench") {
+    options.jacobian = RelativeJacobian::identity_wrench;
+  } else if (jacobian != "relative") {
+    throw Error("unknown jacobian '" + jacobian + "' (relative or identity_wrench)");
+  }
+  if (inertia == "paper") {
+    options.inertia = InertiaFormula::paper;
+  } else if (inertia != "exact") {
+    throw Error("unknown inertia '" + inertia + "' (exact or paper)");
+  }
+  return options;
+}
+
+DualArm& dual_arm_of(py::handle dual_arm) { return dual_arm.cast<PyDualArm&>().dual_arm(); }
+
+}  // namespace reldyn::python
+
+PYBIND11_MODULE(reldyn, m) {
+  using namespace reldyn;
+  using namespace reldyn::python;
+
+  m.doc() = R"doc(reldyn: modular relative dynamics of dual-arm robots.
+
+A dual arm is controlled as one manipulator in the task space relative to its two
+end-effectors (the pose of B's tip {3} in A's tip {2}), with dynamics assembled from the two
+stand-alone arms' own models. Arrays are numpy float64, SI units, twists and wrenches
+[linear; angular], q = [q_A; q_B] (docs/frames.md).
+
+    import reldyn
+    d = reldyn.DualArm("models/dual_lwr4.yaml")
+    t = d.terms(q, dq)           # t.J_R (6 x n), t.Lambda_R (6 x 6), t.A.M, ...
+    tau = d.torque(q, dq, u)     # eq. (6), tau0 = 0
+
+    c = reldyn.Controller(d, kp=100.0, kv=20.0)   # hybrid force/position control
+    c.reset(q); tau = c.step(q, dq, position=p_d, rotation=R_d)
+
+    metrics, log = reldyn.run_scenario("scenarios/chain_cleaning.yaml")   # MuJoCo plant
+
+Bad input raises reldyn.Error (a ValueError) with the message `reldyn terms` prints after
+"reldyn: error: "; vectors are named by their CLI option (--q, --dq, --u).)doc";
+
+  static py::exception<Error> error(m, "Error", PyExc_ValueError);
+  error.doc() = "Bad input (setup file, URDF, vector size, non-finite value, singular "
+                "configuration); the message is the CLI's.";
+  py::register_exception_translator([](std::exception_ptr p) {
+    try {
+      if (p) std::rethrow_exception(p);
+    } catch (const Error& e) {
+      error(e.what());
+    }
+  });
+
+  py::class_<Pose>(m, "Pose", "A rigid transform: rotation R (3 x 3) and position p (3,) of a child frame in a parent frame.")
+      .def(py::init([](const Matrix3& R, const Vector3& p) { return Pose{R, p}; }),
+           py::arg("R") = Matrix3::Identity(), py::arg("p") = Vector3::Zero(),
+           "Pose(R=identity, p=zeros).")
+      .def_readonly("R", &Pose::rotation, "Rotation matrix (3 x 3).")
+      .def_readonly("p", &Pose::position, "Position (3,), m.")
+      .def("__repr__", [](const Pose& pose) {
+        return "Pose(p=" + py::repr(py::cast(pose.position)).cast<std::string>() + ", R=...)";
+      });
+
+  py::class_<ArmResult>(m, "ArmTerms",
+                        "One arm's terms, in that arm's own base frame (the CLI's arms.A / arms.B).")
+      .def_readonly("urdf", &ArmResult::urdf, "The arm's URDF path (opens from the current directory).")
+      .def_readonly("base_link", &ArmResult::base_link, "Base link name.")
+      .def_readonly("tip_link", &ArmResult::tip_link, "Tip (tool) link name.")
+      .def_readonly("base_in_world", &ArmResult::base_in_world, "Pose of the arm's base in the world.")
+      .def_readonly("gravity_base", &ArmResult::gravity_base, "Gravity in the base frame (3,), m/s².")
+      .def_readonly("p", &ArmResult::p, "Tip position in the base (3,).")
+      .def_readonly("R", &ArmResult::R, "Tip rotation in the base (3 x 3).")
+      .def_readonly("J", &ArmResult::J, "Geometric Jacobian (6 x n_i), [linear; angular], point = tip.")
+      .def_readonly("Jdot_qdot", &ArmResult::Jdot_qdot, "J̇ q̇ (6,): tip acceleration at q̈ = 0.")
+      .def_readonly("M", &ArmResult::M, "Joint-space inertia A_i (n_i x n_i).")
+      .def_readonly("h", &ArmResult::h, "Coriolis and centrifugal torques (n_i,).")
+      .def_readonly("g", &ArmResult::g, "Gravity torques (n_i,): τ = M q̈ + h + g.")
+      .def("to_dict", &arm_dict, "The CLI's JSON entry for this arm, arrays as numpy.");
+
+  py::class_<TermsResult>(m, "Terms",
+                          "Every modular term for one (q, q̇, u), as `reldyn terms` prints them "
+                          "(docs/cli.md); relative quantities are in {2}, the tip frame of arm A.")
+      .def_readonly("p_rel", &TermsResult::p_rel, "2p3 (3,): tip of B in tip of A.")
+      .def_readonly("R_rel", &TermsResult::R_rel, "2R3 (3 x 3).")
+      .def_readonly("J_R", &TermsResult::J_R, "Relative Jacobian J_R (6 x n), eq. (1).")
+      .def_readonly("J_R_identity_wrench", &TermsResult::J_R_identity_wrench, "J'_R (6 x n): Ψ = I.")
+      .def_readonly("Jdot_qdot_R", &TermsResult::Jdot_qdot_R, "J̇_R q̇ (6,).")
+      .def_readonly("Jdot_qdot_R_identity_wrench", &TermsResult::Jdot_qdot_R_identity_wrench,
+                    "J̇'_R q̇ (6,).")
+      .def_readonly("Lambda_R", &TermsResult::Lambda_R, "Exact relative inertia (J_R A_T⁻¹ J_Rᵀ)⁻¹ (6 x 6).")
+      .def_readonly("Lambda_R_paper", &TermsResult::Lambda_R_paper, "The paper's eq. (17) (6 x 6).")
+      .def_readonly("Jbar_R", &TermsResult::Jbar_R, "Dynamically consistent inverse A_T⁻¹ J_Rᵀ Λ_R (n x 6).")
+      .def_readonly("null_space", &TermsResult::null_space,
+                    "Nᵀ = I − J_Rᵀ J̄_Rᵀ (n x n): torques through it cause no relative acceleration.")
+      .def_readonly("tau", &TermsResult::tau, "Eq. (6) torque for u, τ0 = 0 (n,).")
+      .def_readonly("A", &TermsResult::A, "Arm A's terms (reference arm), in its base {1}.")
+      .def_readonly("B", &TermsResult::B, "Arm B's terms (tool arm), in its base {4}.")
+      .def("to_dict", &terms_dict, "The CLI's JSON object (same keys, arms under 'arms'), arrays as numpy.");
+
+  py::class_<PyDualArm>(m, "DualArm", R"doc(A dual arm from a setup file: two stand-alone arm models and their mounting.
+
+DualArm(setup, backend="kdl")
+
+setup: path of a setup YAML file (e.g. "models/dual_lwr4.yaml"); its URDF paths are relative
+to the file. backend: "kdl", "mujoco" or "fast", the per-arm model used for every term.
+Arm A is the reference arm, B the tool arm. Raises reldyn.Error for a bad setup.)doc")
+      .def(py::init<const std::string&, const std::string&>(), py::arg("setup"), py::arg("backend") = "kdl")
+      .def("terms", &PyDualArm::terms, py::arg("q"), py::arg("dq") = py::none(), py::arg("u") = py::none(),
+           R"doc(Every modular term for (q, dq), like `reldyn terms`.
+
+q, dq: (n,) joint positions (rad) and velocities (rad/s), arm A first; dq defaults to zeros.
+u: (6,) commanded relative acceleration [linear; angular] in {2} for t.tau; default zeros.
+Returns a Terms. Raises reldyn.Error on a wrong size, a non-finite value, or a configuration
+where J_R loses rank (no Λ_R).)doc")
+      .def("torque", &PyDualArm::torque, py::arg("q"), py::arg("dq") = py::none(), py::arg("u") = py::none(),
+           py::arg("tau0") = py::none(), py::kw_only(), py::arg("jacobian") = "relative",
+           py::arg("inertia") = "exact",
+           R"doc(Joint torques (n,) of eq. (6): τ = Jᵀ Λ (u − J̇ q̇) + Nᵀ τ0 + h + g.
+
+q, dq, u as in terms(); tau0: (n,) null-space torque, default zeros. jacobian: "relative"
+(J_R) or "identity_wrench" (J'_R); inertia: "exact" or "paper" (eq. 17). With the defaults
+and tau0 = None this equals terms(q, dq, u).tau.)doc")
+      .def_property_readonly("dof", &PyDualArm::dof, "Number of joints n = n_A + n_B.")
+      .def_property_readonly("dof_A", [](const PyDualArm& d) { return d.dual_arm().arm_A().dof(); },
+                             "Number of joints of arm A.")
+      .def_property_readonly("dof_B", [](const PyDualArm& d) { return d.dual_arm().arm_B().dof(); },
+                             "Number of joints of arm B.")
+      .def_property_readonly("backend", &PyDualArm::backend, "The arm backend's name.")
+      .def_property_readonly("setup_path", [](const PyDualArm& d) { return d.setup().path; },
+                             "The setup file.")
+      .def_property_readonly("mounting", [](const PyDualArm& d) { return d.dual_arm().model().mounting(); },
+                             "Pose of B's base {4} in A's base {1} (1R4, 1p4).")
+      .def_property_readonly("gravity_world", [](const PyDualArm& d) { return d.setup().gravity_world; },
+                             "Gravity in the world frame (3,), m/s².")
+      .def_property_readonly("gravity_A", [](const PyDualArm& d) { return d.dual_arm().arm_A().gravity(); },
+                             "Gravity in arm A's base frame (3,), m/s².")
+      .def_property_readonly("gravity_B", [](const PyDualArm& d) { return d.dual_arm().arm_B().gravity(); },
+                             "Gravity in arm B's base frame (3,), m/s².")
+      .def_property_readonly("joint_names", [](const PyDualArm& d) { return joint_names(d.dual_arm()); },
+                             "Joint names, arm A's then arm B's.")
+      .def_property_readonly("limits", [](const PyDualArm& d) { return joint_limits(d.dual_arm()); },
+                             "Joint limits from the URDFs: dict of (n,) arrays lower, upper (rad), "
+                             "velocity (rad/s), effort (N·m).")
+      .def("__repr__", [](const PyDualArm& d) {
+        return "DualArm('" + d.setup().path + "', backend='" + d.backend() + "', dof=" +
+               std::to_string(d.dof()) + ")";
+      });
+
+  bind_control(m);
+  bind_sim(m);
+}

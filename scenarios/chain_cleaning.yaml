@@ -1,0 +1,84 @@
+# Experiment 1 of the paper (section 5.4): chain cleaning. Reference arm A holds a chain (a rigid
+# bar along the gripper's z axis), tool arm B wipes it with the sponge: position control on
+# relative x and z (x_dz = 0.12 sin(1.26 t) m), force control on relative y (f_dy = +10 N, the
+# force the tool applies to the chain), while an operator drags the reference arm around.
+scenario: chain_cleaning
+setup: ../models/dual_lwr4.yaml
+duration_s: 20
+settle_s: 3
+force_ramp_s: 1.0
+plant:
+  timestep: 0.001
+  joint_damping: 0.2          # unmodelled joint friction of the plant (N·m·s/rad)
+  sponge_friction: 0.15       # soapy chain
+  contact_solref: "0.02 1"    # compliant sponge (see docs/control.md: the relative inertia is light)
+  chain: {mass: 0.3, length: 0.5, z_start: 0.03, half_width: 0.015}
+initial:
+  # {2}: z along the chain (pointing right, −y world), y towards it from the tool (forward, +x).
+  gripper: {position: [0.65, 0.2, 0.9], axes: {x: [0, 0, -1], y: [1, 0, 0]}}
+  # {3} in {2}: sponge touching the chain's near face (y = −0.015), 0.30 m along it, z3 = y2.
+  relative: {position: [0, -0.015, 0.30], axes: {x: [1, 0, 0], y: [0, 0, -1]}}
+task:
+  position_axes: [1, 0, 1]
+  orientation_axes: [1, 1, 1]   # our configurations may hold orientation; the paper's does not
+  wrench: [0, 10, 0, 0, 0, 0]
+  trajectory: {axis: 2, kind: sin, amplitude: 0.12, omega: 1.26}
+sensor: {frame: ft_sensor_frame, tool_links: [sponge], noise_N: 0.0, delay_cycles: 0}
+configurations:
+  # Ours (docs/control.md): J_R, exact Λ_R, force outside Λ_R, orientation held.
+  default:
+    jacobian: relative
+    inertia: exact
+    force_law: unified_projected
+    kp: [1000, 0, 1000, 1000, 1000, 1000]
+    kv: [63, 0, 63, 63, 63, 63]
+    kp_force: [0, 0.2, 0, 0, 0, 0]
+    ki_force: [0, 5, 0, 0, 0, 0]
+    kd_force: [0, 30, 0, 0, 0, 0]
+    integral_limit: [0, 10, 0, 0, 0, 0]
+    posture_kp: 25        # 1/s² (× each arm's joint inertia)
+    posture_kd: 10        # 1/s
+    reference_hold_kp: [300, 300, 300, 3, 3, 3]   # the reference arm holds its pose (null space)
+    reference_hold_kd: [20, 20, 20, 0.1, 0.1, 0.1]
+  # Ours at 1 kHz (per-rate gains): the same law with 4× stiffer, equally damped relative
+  # motion axes (ω = 63 rad/s, ζ = 1; ωT = 0.063 at 1 kHz, 0.5 at 125 Hz would be too close to
+  # the sampling limit). The error from sponge friction on the light axes scales with 1/K_p.
+  default_1khz:
+    jacobian: relative
+    inertia: exact
+    force_law: unified_projected
+    kp: [4000, 0, 4000, 4000, 4000, 4000]
+    kv: [126, 0, 126, 126, 126, 126]
+    kp_force: [0, 0.2, 0, 0, 0, 0]
+    ki_force: [0, 5, 0, 0, 0, 0]
+    kd_force: [0, 30, 0, 0, 0, 0]
+    integral_limit: [0, 10, 0, 0, 0, 0]
+    posture_kp: 25
+    posture_kd: 10
+    reference_hold_kp: [300, 300, 300, 3, 3, 3]
+    reference_hold_kd: [20, 20, 20, 0.1, 0.1, 0.1]
+  # The paper's: eq. 17 inertia, force inside Λ_R, K_pP = 100 on x, z only (orientation and
+  # moments uncontrolled), K_pF = 0.2, no integral, no null-space torque, no Coriolis terms.
+  # K_v is not published: 2 sqrt(K_p) (critical damping of the ideal loop).
+  paper:
+    jacobian: relative
+    inertia: paper
+    force_law: paper
+    kp: [100, 0, 100, 0, 0, 0]
+    kv: [20, 0, 20, 0, 0, 0]
+    kp_force: [0, 0.2, 0, 0, 0, 0]
+    orientation_axes: [0, 0, 0]
+    coriolis: false
+disturbances:
+  horizontal:   # the chain dragged sideways with the gripper (Fig. 3 strip 3)
+    attractor: {stiffness: 300, damping: 40, start_s: 2, components: [{axis: [0, 1, 0], amplitude: 0.16, period_s: 8}]}
+  vertical:     # moved up and down (strip 4)
+    attractor: {stiffness: 300, damping: 40, start_s: 2, components: [{axis: [0, 0, 1], amplitude: 0.16, period_s: 8}]}
+  both_nullspace:  # both, and the elbow pushed (null-space posture, strip 5)
+    attractor: {stiffness: 300, damping: 40, start_s: 2,
+                components: [{axis: [0, 1, 0], amplitude: 0.14, period_s: 8}, {axis: [0, 0, 1], amplitude: 0.12, period_s: 5}]}
+    push: {link: lwr_link_4, force: [0, 0, 30], start_s: 3, period_s: 4}
+runs:
+  - {configuration: default, rate_hz: 125, disturbance: [none, horizontal, vertical, both_nullspace]}
+  - {configuration: default_1khz, rate_hz: 1000, disturbance: [none, horizontal, vertical, both_nullspace]}
+  - {configuration: paper, rate_hz: 125, disturbance: [none, horizontal, vertical, both_nullspace]}

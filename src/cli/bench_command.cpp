@@ -1,0 +1,85 @@
+// `reldyn bench [SETUP.yaml] [--json]`: times the whole control cycle with the fast, KDL and
+// MuJoCo arm backends in one run, plus the cycle's stages (method in bench/cycle_bench.hpp).
+#include <cstdio>
+#include <iostream>
+
+#include "cli_common.hpp"
+#include "cycle_bench.hpp"
+
+namespace reldyn::cli {
+
+namespace {
+
+nlohmann::json timing_json(const bench::Timing& t) {
+  return {{"median", t.median}, {"min", t.min}, {"p10", t.p10}, {"p90", t.p90}};
+}
+
+nlohmann::json medians_json(const std::vector<bench::NamedTiming>& timings) {
+  nlohmann::json out = nlohmann::json::object();
+  for (const auto& t : timings) out[t.name] = t.timing.median;
+  return out;
+}
+
+nlohmann::json details_json(const std::vector<bench::NamedTiming>& timings) {
+  nlohmann::json out = nlohmann::json::object();
+  for (const auto& t : timings) out[t.name] = timing_json(t.timing);
+  return out;
+}
+
+void print_table(const char* title, const std::vector<bench::NamedTiming>& timings, bool ratios) {
+  std::printf("\n%s\n  %-36s %10s %10s %21s%s\n", title, "", "median ns", "min ns", "p10 - p90 ns",
+              ratios ? "  vs reldyn" : "");
+  for (const auto& t : timings) {
+    std::printf("  %-36s %10.0f %10.0f %10.0f - %8.0f", t.name.c_str(), t.timing.median, t.timing.min, t.timing.p10,
+                t.timing.p90);
+    if (ratios) std::printf("  %8.2fx", t.timing.median / timings.front().timing.median);
+    std::printf("\n");
+  }
+}
+
+void run(const bench::BenchConfig& config, bool json) {
+  const bench::BenchResult r = bench::run_bench(config);
+  nlohmann::json allocations = nlohmann::json::object();
+  for (const auto& [name, count] : r.allocations_per_cycle) allocations[name] = count;
+  if (json) {
+    const nlohmann::json out = {
+        {"setup", config.setup_path},
+        {"method", {{"warmup", config.warmup}, {"batches", config.batches}, {"batch_size", config.batch_size},
+                    {"states", config.states}}},
+        {"cycle_ns", medians_json(r.cycle)},
+        {"model_cycle_ns", medians_json(r.model_cycle)},
+        {"stages_ns", medians_json(r.stages)},
+        {"allocations_per_cycle", r.allocations_per_cycle.front().second},
+        {"allocations_per_cycle_by_backend", allocations},
+        {"details_ns", {{"cycle", details_json(r.cycle)}, {"model_cycle", details_json(r.model_cycle)},
+                        {"stages", details_json(r.stages)}}}};
+    std::cout << out.dump(2) << "\n";
+    return;
+  }
+  std::printf("reldyn bench %s: %d warm-up calls, then %d batches of %d calls per case, %d states\n",
+              config.setup_path.c_str(), config.warmup, config.batches, config.batch_size, config.states);
+  print_table("control cycle (HybridController::step), per backend", r.cycle, true);
+  print_table("model cycle (DualArm::compute + relative_torque with tau0), per backend", r.model_cycle, true);
+  print_table("stages (fast backend unless named)", r.stages, false);
+  std::printf("\nheap allocations per control cycle:");
+  for (const auto& [name, count] : r.allocations_per_cycle) std::printf(" %s %g", name.c_str(), count);
+  std::printf("\n");
+}
+
+}  // namespace
+
+void add_bench_command(CLI::App& app) {
+  auto config = std::make_shared<bench::BenchConfig>();
+  auto json = std::make_shared<bool>(false);
+  config->setup_path = "models/dual_lwr4.yaml";
+  CLI::App* cmd = app.add_subcommand("bench", "Time the control cycle with the fast, KDL and MuJoCo backends");
+  cmd->add_option("setup", config->setup_path, "Setup YAML file")->capture_default_str();
+  cmd->add_flag("--json", *json, "Print the results as one JSON object");
+  cmd->add_option("--warmup", config->warmup, "Calls before timing, per case")->capture_default_str();
+  cmd->add_option("--batches", config->batches, "Timed batches per case")->capture_default_str();
+  cmd->add_option("--batch-size", config->batch_size, "Calls per batch")->capture_default_str();
+  cmd->add_option("--states", config->states, "Distinct random states cycled through")->capture_default_str();
+  cmd->callback([config, json] { run(*config, *json); });
+}
+
+}  // namespace reldyn::cli

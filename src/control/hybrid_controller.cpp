@@ -1,0 +1,358 @@
+#include "reldyn/control/hybrid_controller.hpp"
+
+#include <Eigen/Geometry>
+#include <Eigen/LU>
+#include <algorithm>
+#include <cmath>
+#include <string>
+
+#include "reldyn/core/error.hpp"
+
+namespace reldyn {
+
+namespace {
+
+Matrix6 block_rotation(const Matrix3& R) {
+  Matrix6 T = Matrix6::Zero();
+  T.topLeftCorner<3, 3>() = R;
+  T.bottomRightCorner<3, 3>() = R;
+  return T;
+}
+
+// blkdiag(R_Rᵀ diag(k) R_R) for the two halves.
+Matrix6 axis_matrix(const Matrix3& R, const Vector6& k) {
+  const Matrix6 T = block_rotation(R);
+  return T.transpose() * k.asDiagonal() * T;
+}
+
+void check_size(const VectorX& v, int n, const char* name) {
+  if (v.size() != 0 && v.size() != n) {
+    throw Error(std::string("controller: ") + name + " has " + std::to_string(v.size()) +
+                " entries, expected " + std::to_string(n) + " (or none)");
+  }
+}
+
+void check_finite_nonnegative(const Vector6& v, const char* name) {
+  for (int i = 0; i < 6; ++i) {
+    if (!std::isfinite(v(i)) || v(i) < 0.0) {
+      throw Error(std::string("controller: ") + name + " must be finite and >= 0");
+    }
+  }
+}
+
+HybridControllerConfig with_gravity(HybridControllerConfig c, const Vector3& gravity_A) {
+  c.gravity_A = gravity_A;
+  return c;
+}
+
+}  // namespace
+
+HybridControllerModel::HybridControllerModel(const RelativeModel& relative,
+                                             const HybridControllerConfig& config)
+    : relative_(relative), config_(config) {
+  const int n = relative.dof();
+  if (!(config.rate_hz > 0.0) || !std::isfinite(config.rate_hz)) {
+    throw Error("controller: rate_hz must be > 0");
+  }
+  for (int i = 0; i < 3; ++i) {
+    for (double s : {config.position_axes(i), config.orientation_axes(i)}) {
+      if (s != 0.0 && s != 1.0) throw Error("controller: selection entries must be 0 or 1");
+    }
+  }
+  const Matrix3& R = config.task_rotation;
+  if ((R.transpose() * R - Matrix3::Identity()).norm() > 1e-6 || R.determinant() < 0.0) {
+    throw Error("controller: task_rotation is not a rotation matrix");
+  }
+  check_finite_nonnegative(config.kp, "kp");
+  check_finite_nonnegative(config.kv, "kv");
+  check_finite_nonnegative(config.kp_force, "kp_force");
+  check_finite_nonnegative(config.ki_force, "ki_force");
+  check_finite_nonnegative(config.kd_force, "kd_force");
+  check_finite_nonnegative(config.integral_limit, "integral_limit");
+  check_finite_nonnegative(config.absolute_kp, "absolute_kp");
+  check_finite_nonnegative(config.absolute_kd, "absolute_kd");
+  check_size(config.posture_kp, n, "posture_kp");
+  check_size(config.posture_kd, n, "posture_kd");
+  check_size(config.torque_limit, n, "torque_limit");
+  for (Eigen::Index i = 0; i < config.torque_limit.size(); ++i) {
+    if (!(config.torque_limit(i) > 0.0)) throw Error("controller: torque limits must be > 0");
+  }
+
+  Vector6 sigma;
+  sigma << config.position_axes, config.orientation_axes;
+  selection_ = axis_matrix(R, sigma);
+  kp_ = axis_matrix(R, config.kp);
+  kv_ = axis_matrix(R, config.kv);
+  kp_force_ = axis_matrix(R, config.kp_force);
+  ki_force_ = axis_matrix(R, config.ki_force);
+  kd_force_ = axis_matrix(R, config.kd_force);
+}
+
+HybridControllerData::HybridControllerData(const HybridControllerModel& model)
+    : relative(model.relative()),
+      force_integral(Vector6::Zero()),
+      posture(VectorX::Zero(model.relative().dof())),
+      error(Vector6::Zero()),
+      wrench_measured(Vector6::Zero()),
+      position_command(Vector6::Zero()),
+      force_command(Vector6::Zero()),
+      task_wrench(Vector6::Zero()),
+      tau0(VectorX::Zero(model.relative().dof())),
+      posture_acceleration(VectorX::Zero(model.relative().dof())),
+      tau_requested(VectorX::Zero(model.relative().dof())),
+      tau(VectorX::Zero(model.relative().dof())) {}
+
+void reset_controller(const HybridControllerModel& model, const Eigen::Ref<const VectorX>& q,
+                      HybridControllerData& data) {
+  if (q.size() != model.relative().dof()) throw Error("controller reset: q has the wrong size");
+  data.force_integral.setZero();
+  data.posture = q;
+  data.saturated = false;
+  data.tau.setZero();
+  data.tau_requested.setZero();
+  data.last_ft = FtReading{};
+  data.fault = nullptr;
+  data.faults = 0;
+}
+
+namespace {
+
+// The hold torque of a faulty step: gravity (and the known payload) of the given terms, saturated.
+void hold_torque(const HybridControllerConfig& c, const ArmTerms& arm_A, const ArmTerms& arm_B, const char* fault,
+                 HybridControllerData& data) {
+  const int nA = arm_A.dof();
+  const int n = nA + arm_B.dof();
+  data.fault = fault;
+  ++data.faults;
+  data.tau_requested.head(nA) = arm_A.gravity;
+  data.tau_requested.tail(arm_B.dof()) = arm_B.gravity;
+  if (c.payload_mass_A > 0.0) {
+    Vector6 w;
+    w.head<3>() = c.payload_mass_A * c.gravity_A;
+    w.tail<3>() = (arm_A.tip.rotation * c.payload_com_A).cross(w.head<3>());
+    data.tau_requested.head(nA).noalias() -= arm_A.jacobian.transpose() * w;
+  }
+  if (!data.tau_requested.allFinite()) data.tau_requested.setZero();
+  data.saturated = false;
+  data.max_torque_ratio = 0.0;
+  for (int i = 0; i < n; ++i) {
+    const double lim = c.torque_limit.size() == n ? c.torque_limit(i) : INFINITY;
+    data.tau(i) = std::clamp(data.tau_requested(i), -lim, lim);
+  }
+}
+
+}  // namespace
+
+Vector3 orientation_error(const Matrix3& rotation, const Matrix3& desired) {
+  const Matrix3 Re = desired.transpose() * rotation;
+  const Vector3 vee(Re(2, 1) - Re(1, 2), Re(0, 2) - Re(2, 0), Re(1, 0) - Re(0, 1));  // 2 sin θ · axis
+  const double c = std::clamp(0.5 * (Re.trace() - 1.0), -1.0, 1.0);
+  const double s = 0.5 * vee.norm();
+  const double angle = std::atan2(s, c);
+  Vector3 local;
+  if (s < 1e-9) {
+    if (c > 0.0) {
+      local = 0.5 * vee;  // θ ≈ 0
+    } else {
+      // θ ≈ π: axis from the diagonal of R_e = 2 a aᵀ − I.
+      const Vector3 d = (Re.diagonal().array() + 1.0).max(0.0).sqrt() / std::sqrt(2.0);
+      Eigen::Index k;
+      d.maxCoeff(&k);
+      Vector3 a = 0.5 * (Re.col(k) + Matrix3::Identity().col(k)) / std::max(d(k), 1e-12);
+      local = angle * a.normalized();
+    }
+  } else {
+    local = (angle / (2.0 * s)) * vee;
+  }
+  return desired * local;
+}
+
+Vector6 relative_wrench_from_reading(const FtReading& ft, const Pose& sensor_in_tool,
+                                     const Matrix3& rotation_23) {
+  const Vector3 f3 = sensor_in_tool.rotation * ft.force;
+  const Vector3 m3 = sensor_in_tool.rotation * ft.torque + sensor_in_tool.position.cross(f3);
+  Vector6 w;
+  w.head<3>() = -(rotation_23 * f3);
+  w.tail<3>() = -(rotation_23 * m3);
+  return w;
+}
+
+void hybrid_control_step(const HybridControllerModel& model, const ArmTerms& arm_A,
+                         const ArmTerms& arm_B, const Eigen::Ref<const VectorX>& q,
+                         const Eigen::Ref<const VectorX>& dq, const FtReading& ft,
+                         const RelativeTarget& target, const AbsoluteTarget* absolute,
+                         HybridControllerData& data) {
+  const HybridControllerConfig& c = model.config();
+  const RelativeModel& rm = model.relative();
+  const int n = rm.dof();
+  const int nA = rm.dof_A();
+  if (q.size() != n || dq.size() != n) throw Error("controller step: q/dq have the wrong size");
+  data.fault = nullptr;
+  if (!q.allFinite() || !dq.allFinite()) {
+    hold_torque(c, arm_A, arm_B, "joint state not finite: holding gravity torques", data);
+    return;
+  }
+
+  RelativeData& rel = data.relative;
+  compute_relative_kinematics(rm, arm_A, arm_B, dq, rel);
+  compute_operational_space(rm, arm_A, arm_B, c.op, rel);
+  // The velocity consistent with the chosen Jacobian (J'_R q̇ for identity_wrench).
+  Vector6 velocity;
+  velocity.noalias() = rel.op.jacobian * dq;
+
+  // Position/orientation PD (eq. 24).
+  data.error.head<3>() = rel.position - target.position;
+  data.error.tail<3>() = orientation_error(rel.rotation, target.rotation);
+  data.position_command.noalias() = target.acceleration - model.kv_matrix() * (velocity - target.velocity);
+  data.position_command.noalias() -= model.kp_matrix() * data.error;
+
+  // Force PI (eq. 25) with anti-windup: per task axis, |K_iF ∫| <= integral_limit, and the
+  // integral is frozen while the torques saturate.
+  const bool ft_finite = ft.force.allFinite() && ft.torque.allFinite();
+  if (ft_finite) {
+    data.last_ft = ft;
+  } else {
+    data.fault = "F/T reading not finite: holding the last finite reading";
+    ++data.faults;
+  }
+  data.wrench_measured = relative_wrench_from_reading(data.last_ft, c.sensor_in_tool, rel.rotation);
+  const Vector6 force_error = data.wrench_measured - target.wrench;
+  Matrix6 T = Matrix6::Zero();
+  T.topLeftCorner<3, 3>() = c.task_rotation;
+  T.bottomRightCorner<3, 3>() = c.task_rotation;
+  Vector6 integral_term = Vector6::Zero();  // in task coordinates
+  {
+    const Vector6 error_task = T * force_error;
+    for (int i = 0; i < 6; ++i) {
+      const double ki = c.ki_force(i);
+      if (ki <= 0.0) {
+        data.force_integral(i) = 0.0;
+        continue;
+      }
+      if (!data.saturated) data.force_integral(i) += model.dt() * error_task(i);
+      const double bound = c.integral_limit(i) / ki;
+      data.force_integral(i) = std::clamp(data.force_integral(i), -bound, bound);
+      integral_term(i) = ki * data.force_integral(i);
+    }
+  }
+  Vector6 force_part = target.wrench - model.kp_force_matrix() * force_error;
+  force_part.noalias() -= T.transpose() * integral_term;
+  Vector6 damping_part;
+  damping_part.noalias() = model.kd_force_matrix() * velocity;
+  data.force_command = force_part - damping_part;
+
+  // Null-space torque τ0.
+  data.tau0.setZero();
+  if (c.posture_kp.size() == n || c.posture_kd.size() == n) {
+    data.posture_acceleration.setZero();
+    if (c.posture_kp.size() == n) data.posture_acceleration.noalias() += c.posture_kp.cwiseProduct(data.posture - q);
+    if (c.posture_kd.size() == n) data.posture_acceleration.noalias() -= c.posture_kd.cwiseProduct(dq);
+    data.tau0.head(nA).noalias() = arm_A.inertia * data.posture_acceleration.head(nA);
+    data.tau0.tail(rm.dof_B()).noalias() = arm_B.inertia * data.posture_acceleration.tail(rm.dof_B());
+  }
+  if (c.absolute_task && absolute != nullptr) {
+    Vector6 twist_A;
+    twist_A.noalias() = arm_A.jacobian * dq.head(nA);
+    Vector6 e;
+    e.head<3>() = absolute->pose.position - arm_A.tip.position;
+    e.tail<3>() = -orientation_error(arm_A.tip.rotation, absolute->pose.rotation);
+    const Vector6 wrench_A = c.absolute_kp.cwiseProduct(e) +
+                             c.absolute_kd.cwiseProduct(absolute->velocity - twist_A);
+    data.tau0.head(nA).noalias() += arm_A.jacobian.transpose() * wrench_A;
+  }
+
+  // Composition and torques.
+  const Matrix6& omega = model.selection();
+  const Matrix6 omega_bar = Matrix6::Identity() - omega;
+  if (c.composition == ForceComposition::paper) {
+    Vector6 u;
+    u.noalias() = omega * data.position_command;
+    u.noalias() += omega_bar * data.force_command;
+    data.task_wrench.noalias() = rel.op.inertia * (u - rel.op.jdot_qdot);
+  } else if (c.composition == ForceComposition::unified_projected) {
+    // Motion part only on motion axes; the force axes get the force command (damping scaled by Λ).
+    Vector6 u;
+    u.noalias() = omega * data.position_command;
+    u -= rel.op.jdot_qdot;
+    Vector6 motion;
+    motion.noalias() = rel.op.inertia * u;
+    Vector6 damping_wrench;
+    damping_wrench.noalias() = rel.op.inertia * (omega_bar * damping_part);
+    data.force_command = force_part - damping_wrench;
+    data.task_wrench.noalias() = omega * motion;
+    data.task_wrench.noalias() += omega_bar * data.force_command;
+  } else {
+    Vector6 u;
+    u.noalias() = omega * data.position_command;
+    u.noalias() -= omega_bar * damping_part;
+    u -= rel.op.jdot_qdot;
+    data.task_wrench.noalias() = rel.op.inertia * u;
+    data.task_wrench.noalias() += omega_bar * force_part;
+  }
+  task_wrench_torque(arm_A, arm_B, rel, data.task_wrench, data.tau0, data.tau_requested);
+  if (c.payload_mass_A > 0.0) {
+    Vector6 w;
+    w.head<3>() = c.payload_mass_A * c.gravity_A;
+    w.tail<3>() = (arm_A.tip.rotation * c.payload_com_A).cross(w.head<3>());
+    data.tau_requested.head(nA).noalias() -= arm_A.jacobian.transpose() * w;
+  }
+  if (!c.coriolis) {
+    data.tau_requested.head(nA) -= arm_A.coriolis;
+    data.tau_requested.tail(rm.dof_B()) -= arm_B.coriolis;
+  }
+
+  if (!data.tau_requested.allFinite()) {
+    hold_torque(c, arm_A, arm_B, "torque not finite: holding gravity torques", data);
+    return;
+  }
+
+  // Per-joint saturation.
+  data.saturated = false;
+  data.max_torque_ratio = 0.0;
+  if (c.torque_limit.size() == n) {
+    for (int i = 0; i < n; ++i) {
+      const double lim = c.torque_limit(i);
+      const double t = data.tau_requested(i);
+      data.max_torque_ratio = std::max(data.max_torque_ratio, std::abs(t) / lim);
+      if (std::abs(t) > lim) data.saturated = true;
+      data.tau(i) = std::clamp(t, -lim, lim);
+    }
+  } else {
+    data.tau = data.tau_requested;
+  }
+}
+
+HybridController::HybridController(DualArm dual_arm, const HybridControllerConfig& config)
+    : dual_arm_(std::move(dual_arm)),
+      model_(dual_arm_.model(), with_gravity(config, dual_arm_.arm_A().gravity())),
+      data_(model_),
+      terms_A_(dual_arm_.arm_A().dof()),
+      terms_B_(dual_arm_.arm_B().dof()) {}
+
+void HybridController::reset(const Eigen::Ref<const VectorX>& q) { reset_controller(model_, q, data_); }
+
+const VectorX& HybridController::step(const Eigen::Ref<const VectorX>& q,
+                                      const Eigen::Ref<const VectorX>& dq, const FtReading& ft,
+                                      const RelativeTarget& target, const AbsoluteTarget* absolute) {
+  compute_terms(q, dq);
+  return step_computed(q, dq, ft, target, absolute);
+}
+
+void HybridController::compute_terms(const Eigen::Ref<const VectorX>& q, const Eigen::Ref<const VectorX>& dq) {
+  const int nA = dual_arm_.arm_A().dof();
+  const int nB = dual_arm_.arm_B().dof();
+  if (q.size() != nA + nB || dq.size() != nA + nB) throw Error("controller step: q/dq have the wrong size");
+  // A non-finite encoder reading: keep the last finite terms (step_computed() then holds gravity).
+  if (!q.allFinite() || !dq.allFinite()) return;
+  dual_arm_.arm_A().compute(q.head(nA), dq.head(nA), terms_A_);
+  dual_arm_.arm_B().compute(q.tail(nB), dq.tail(nB), terms_B_);
+}
+
+const VectorX& HybridController::step_computed(const Eigen::Ref<const VectorX>& q,
+                                               const Eigen::Ref<const VectorX>& dq, const FtReading& ft,
+                                               const RelativeTarget& target, const AbsoluteTarget* absolute) {
+  hybrid_control_step(model_, terms_A_, terms_B_, q, dq, ft, target, absolute, data_);
+  return data_.tau;
+}
+
+}  // namespace reldyn

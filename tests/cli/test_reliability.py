@@ -1,0 +1,127 @@
+"""Bad input through the command line (docs/reliability.md): unusable arm models for `reldyn
+terms`, malformed sweep files for `reldyn sweep` and scenario files for `reldyn sim` exit with
+status 2 and one `reldyn: error:` line; a prismatic tool arm works with every backend."""
+import os
+import subprocess
+from pathlib import Path
+
+import pytest
+
+ROOT = Path(__file__).resolve().parents[2]
+CLI = os.environ.get("RELDYN_CLI", str(ROOT / "build" / "bin" / "reldyn"))
+GRIPPER = ROOT / "models" / "lwr4_gripper.urdf"
+
+
+def run(*args, cwd=ROOT):
+    return subprocess.run([CLI, *map(str, args)], cwd=cwd, capture_output=True, text=True, timeout=120)
+
+
+def expect_error(r, *parts):
+    assert r.returncode == 2, (r.returncode, r.stdout, r.stderr)
+    lines = r.stderr.strip().splitlines()
+    assert len(lines) == 1 and lines[0].startswith("reldyn: error: "), r.stderr
+    for p in parts:
+        assert p in lines[0], (p, lines[0])
+
+
+def arm(l3_inertial, prismatic=True):
+    joint2 = "prismatic" if prismatic else "revolute"
+    good = '<inertial><mass value="2"/><inertia ixx="0.02" iyy="0.02" izz="0.01" ixy="0" ixz="0" iyz="0"/></inertial>'
+    return f"""<robot name="t"><mujoco><compiler fusestatic="false"/></mujoco><link name="base"/>
+<joint name="j1" type="revolute"><parent link="base"/><child link="l1"/><origin xyz="0 0 0.1"/><axis xyz="0 0 1"/><limit lower="-2" upper="2" velocity="1" effort="50"/></joint>
+<link name="l1">{good}</link>
+<joint name="j2" type="{joint2}"><parent link="l1"/><child link="l2"/><origin xyz="0 0 0.3"/><axis xyz="0 1 0"/><limit lower="-0.2" upper="0.3" velocity="1" effort="100"/></joint>
+<link name="l2">{good}</link>
+<joint name="j3" type="revolute"><parent link="l2"/><child link="l3"/><origin xyz="0 0 0.3"/><axis xyz="1 0 0"/><limit lower="-2" upper="2" velocity="1" effort="30"/></joint>
+<link name="l3">{l3_inertial}</link>
+<joint name="tcp_joint" type="fixed"><parent link="l3"/><child link="tcp"/><origin xyz="0 0 0.1"/></joint><link name="tcp"/>
+</robot>"""
+
+
+def setup_with(tmp_path, urdf_text):
+    (tmp_path / "b.urdf").write_text(urdf_text)
+    (tmp_path / "s.yaml").write_text(
+        f"arms:\n  A: {{urdf: {GRIPPER}, base_link: lwr_base, tip_link: gripper_tcp, base_in_world: {{position: [0, 0.3, 0], rpy: [0, 0, 0]}}}}\n"
+        "  B: {urdf: b.urdf, base_link: base, tip_link: tcp, base_in_world: {position: [0.3, -0.3, 0], rpy: [0, 0, 0.4]}}\n")
+    return tmp_path / "s.yaml"
+
+
+Q10 = "0.3,0.5,-0.2,-1.2,0.4,0.8,0.1,0.4,0.1,0.6"
+
+
+@pytest.mark.parametrize("backend", ["kdl", "mujoco", "fast"])
+def test_prismatic_tool_arm_works(tmp_path, backend):
+    s = setup_with(tmp_path, arm('<inertial><mass value="1"/><inertia ixx="0.01" iyy="0.01" izz="0.01" ixy="0" ixz="0" iyz="0"/></inertial>'))
+    r = run("terms", s, "--q", Q10, "--backend", backend)
+    assert r.returncode == 0, r.stderr
+
+
+@pytest.mark.parametrize("backend", ["kdl", "mujoco", "fast"])
+@pytest.mark.parametrize("inertial,message", [
+    ("", "joint 'j3' moves no mass"),
+    ('<inertial><mass value="-1"/><inertia ixx="0.01" iyy="0.01" izz="0.01" ixy="0" ixz="0" iyz="0"/></inertial>', "negative mass"),
+    ('<inertial><mass value="1"/><inertia ixx="0.01" iyy="0.01" izz="0.05" ixy="0" ixz="0" iyz="0"/></inertial>', "triangle inequality"),
+])
+def test_unusable_models_exit_2(tmp_path, backend, inertial, message):
+    s = setup_with(tmp_path, arm(inertial))
+    expect_error(run("terms", s, "--q", Q10, "--backend", backend), message, "b.urdf")
+
+
+SWEEP = """sweep: t
+scenario: {scenario}
+configuration: default
+grid:
+  link_mass_error: [0]
+"""
+
+
+@pytest.mark.parametrize("change,message", [
+    ("grid:\n  link_mass_eror: [0]\n", "grid.link_mass_eror' is not a known key"),
+    ("grid:\n  rate_hz: [0]\n", "grid.rate_hz[0]' must be > 0"),
+    ("grid:\n  rate_hz: [-125]\n", "grid.rate_hz[0]' must be > 0"),
+    ("grid:\n  rate_hz: [300]\n", "does not divide the plant rate"),
+    ("grid:\n  rate_hz: 125\n", "must be a non-empty list"),
+    ("grid:\n  rate_hz: []\n", "must be a non-empty list"),
+    ("grid:\n  ft_noise_N: [.nan]\n", "must be finite"),
+    ("grid:\n  ft_noise_N: [-0.5]\n", "must be >= 0"),
+    ("grid:\n  delay_cycles: [1.5]\n", "must be integers"),
+    ("grid:\n  link_mass_error: [-1]\n", "must be > -1"),
+    ("grid:\n  link_mass_error: [abc]\n", "must be a number"),
+    ("duration_s: 0\ngrid: {}\n", "'duration_s' must be > 0"),
+    ("duration_s: -3\ngrid: {}\n", "'duration_s' must be > 0"),
+    ("duration_s: .inf\ngrid: {}\n", "must be finite"),
+    ("durration_s: 3\ngrid: {}\n", "'durration_s' is not a known key"),
+    ("configuration: nope\ngrid: {}\n", "'configuration' names 'nope'"),
+    ("grid: [1, 2]\n", "'grid' must be a mapping"),
+])
+def test_bad_sweep_files_exit_2(tmp_path, change, message):
+    base = SWEEP.format(scenario=ROOT / "scenarios" / "chain_cleaning.yaml")
+    lines = [l for l in base.splitlines() if not l.startswith(("grid", "  link_mass_error"))]
+    text = "\n".join(lines) + "\n" + change
+    if change.startswith("configuration"):
+        text = text.replace("configuration: default\n", "")
+    (tmp_path / "sweep.yaml").write_text(text)
+    expect_error(run("sweep", tmp_path / "sweep.yaml", "--out", tmp_path / "out"), message)
+
+
+def test_sweep_file_missing_or_malformed(tmp_path):
+    expect_error(run("sweep", tmp_path / "missing.yaml", "--out", tmp_path / "o"), "cannot open sweep file")
+    (tmp_path / "m.yaml").write_text("sweep: [unclosed\n")
+    expect_error(run("sweep", tmp_path / "m.yaml", "--out", tmp_path / "o"), "malformed YAML")
+
+
+@pytest.mark.parametrize("old,new,message", [
+    ("duration_s: 20", "duration_s: 0", "duration_s"),
+    ("duration_s: 20", "duration_s: -1", "duration_s"),
+    ("timestep: 0.001", "timestep: 0", "plant.timestep"),
+    ("rate_hz: 125, disturbance", "rate_hz: -125, disturbance", "rate_hz"),
+    ("kp_force: [0, 0.2, 0, 0, 0, 0]\n    ki_force", "kp_force: [0, .nan, 0, 0, 0, 0]\n    ki_force", "kp_force"),
+    ("duration_s: 20", "duration_s: 20\nbogus: 1", "bogus"),
+    ("noise_N: 0.0", "noise_N: zero", "sensor.noise_N"),
+])
+def test_bad_scenario_files_exit_2(tmp_path, old, new, message):
+    text = (ROOT / "scenarios" / "chain_cleaning.yaml").read_text()
+    assert old in text, old
+    text = text.replace(old, new, 1).replace("setup: ../models/dual_lwr4.yaml", f"setup: {ROOT / 'models' / 'dual_lwr4.yaml'}")
+    (tmp_path / "s.yaml").write_text(text)
+    expect_error(run("sim", tmp_path / "s.yaml", "--out", tmp_path / "out", "--no-render", "--no-plots"), message)

@@ -1,0 +1,72 @@
+# Experiment 2 of the paper (section 5.5): coordinated independent tasks. The reference arm A
+# holds door A's handle and opens/closes it (its own absolute task, in the null space of the
+# relative task), while the tool arm B wipes the other door (door B, shut) with −30 N along
+# relative y (f_R.y = −30: the tool pushes along −y of {2}, {2}'s y points from the doors back
+# to the robot), x_dz = 0.5 (cos(0.15π t) − cos(0.15π t − 10°)) m, the other relative axes hold
+# their initial pose. Opening door A moves {2} mostly along its own y, the force axis: for the
+# relative task the wiped door comes and goes along the force direction.
+# Runs: our configuration with J_R and with J'_R (the wrench transformation 2Ψ3 = I), and the
+# paper's configuration with both, at 125 Hz (the paper's rate); ours also at 1 kHz.
+scenario: cabinet_doors
+setup: ../models/dual_lwr4.yaml
+duration_s: 20
+settle_s: 3
+force_ramp_s: 1.0
+plant:
+  timestep: 0.001
+  joint_damping: 0.2          # unmodelled joint friction of the plant (N·m·s/rad)
+  sponge_friction: 0.15
+  contact_solref: "0.02 1"    # compliant sponge (docs/control.md)
+  cabinet: {door_plane_point: [0.6, 0.0, 0.9], door_width: 0.35, door_height: 0.6, handle_offset: 0.05,
+            hinge_damping: 2.0, door_B_stiffness: 200.0}
+initial:
+  # {2} at door A's handle (x = 0.55, y = 0.05): x up, y back towards the robot (−x world),
+  # z along the doors towards door B (−y world).
+  gripper: {position: [0.55, 0.05, 0.9], axes: {x: [0, 0, 1], y: [-1, 0, 0]}}
+  # {3} in {2}: the sponge on door B's face (world x = 0.6 → y2 = −0.05), 0.25 m along z2
+  # (world y = −0.20), same height; the sponge's z3 = −y2 points into the door.
+  relative: {position: [0, -0.05, 0.25], axes: {x: [1, 0, 0], y: [0, 0, 1]}}
+task:
+  position_axes: [1, 0, 1]
+  orientation_axes: [1, 1, 1]
+  wrench: [0, -30, 0, 0, 0, 0]
+  trajectory: {axis: 2, kind: cos_difference, amplitude: 0.5, omega: 0.471238898, phase_deg: 10}
+sensor: {frame: ft_sensor_frame, tool_links: [sponge], noise_N: 0.0, delay_cycles: 0}
+# The door: A's handle follows a circle about door A's hinge, 0 → −25° → 0 every 10 s, from t = 1 s
+# (the handle, 0.30 m from the hinge, travels 0.13 m). Impedance of A's tip pose in A's base frame,
+# projected into the null space of the relative task. Stiff (docs/control.md, Experiment 2): the
+# tool's −30 N closes through the world, and J_Rᵀ puts its reaction on A's gripper (with the
+# 0.25 m lever, 7.5 N·m about the vertical); 400 N/m, 5 N·m/rad let the gripper yaw and diverged.
+# 1000 N·m/rad with 6 N·m·s/rad diverged at 125 Hz.
+reference_task: {kind: door, amplitude_deg: 25, period_s: 10, start_s: 1,
+                 kp: [3000, 3000, 3000, 300, 300, 300], kd: [100, 100, 100, 3, 3, 3]}
+configurations:
+  # Ours (docs/control.md): exact Λ_R, force outside Λ_R, the gains of Experiment 1.
+  default:
+    jacobian: relative
+    inertia: exact
+    force_law: unified
+    kp: [1000, 0, 1000, 1000, 1000, 1000]
+    kv: [63, 0, 63, 63, 63, 63]
+    kp_force: [0, 0.2, 0, 0, 0, 0]
+    ki_force: [0, 5, 0, 0, 0, 0]
+    kd_force: [0, 30, 0, 0, 0, 0]
+    integral_limit: [0, 10, 0, 0, 0, 0]
+    posture_kp: 25
+    posture_kd: 10
+  # The paper's: eq. 17 inertia, force inside Λ, K_pP = 200 (positions), 100 (orientations),
+  # K_pF = 0.2, no integral, no posture torque, no Coriolis terms; K_v = 2 sqrt(K_p) (not published).
+  paper:
+    jacobian: relative
+    inertia: paper
+    force_law: paper
+    kp: [200, 0, 200, 100, 100, 100]
+    kv: [28.3, 0, 28.3, 20, 20, 20]
+    kp_force: [0, 0.2, 0, 0, 0, 0]
+    coriolis: false
+runs:
+  - {configuration: default, rate_hz: 125, jacobian: relative, name: default_JR_125hz}
+  - {configuration: default, rate_hz: 125, jacobian: identity_wrench, name: default_JpR_125hz}
+  - {configuration: default, rate_hz: 1000, jacobian: relative, name: default_JR_1000hz}
+  - {configuration: paper, rate_hz: 125, jacobian: relative, name: paper_JR_125hz}
+  - {configuration: paper, rate_hz: 125, jacobian: identity_wrench, name: paper_JpR_125hz}

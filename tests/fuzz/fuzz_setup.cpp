@@ -1,0 +1,67 @@
+// libFuzzer target: the setup-file loader (load_dual_arm_setup) on arbitrary bytes.
+//
+// Contract checked: the loader either returns a setup or throws reldyn::Error whose message is
+// one line (the CLI prints it after "reldyn: error: "). Any other exception escaping (YAML::
+// Exception, std::filesystem::filesystem_error, std::bad_alloc, ...) terminates the process and
+// libFuzzer reports it, as it does for crashes, sanitizer reports, hangs and leaks.
+//
+// The input is written to a file in a private directory under /dev/shm that also holds
+// symlinks to the repository's models, so that seeds naming lwr4_gripper.urdf etc. reach the
+// whole loader. Build and run: docs/reliability.md.
+#include <unistd.h>
+
+#include <cstdint>
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <string>
+
+#include "reldyn/core/error.hpp"
+#include "reldyn/setup/dual_arm_setup.hpp"
+
+namespace {
+
+namespace fs = std::filesystem;
+
+std::string g_input;  // the file every input is written to
+
+void one_line_or_abort(const std::string& message) {
+  if (message.empty() || message.find('\n') != std::string::npos || message.find('\r') != std::string::npos) {
+    std::fprintf(stderr, "reldyn::Error message is not one non-empty line: [%s]\n", message.c_str());
+    std::abort();
+  }
+}
+
+}  // namespace
+
+extern "C" int LLVMFuzzerInitialize(int*, char***) {
+  const fs::path dir = fs::path("/dev/shm") / ("reldyn-fuzz-setup-" + std::to_string(::getpid()));
+  fs::create_directories(dir);
+  for (const auto& entry : fs::directory_iterator(fs::path(RELDYN_SOURCE_DIR) / "models")) {
+    if (entry.path().extension() != ".urdf") continue;
+    std::error_code ec;
+    fs::create_symlink(entry.path(), dir / entry.path().filename(), ec);
+  }
+  g_input = (dir / "setup.yaml").string();
+  return 0;
+}
+
+extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
+  {
+    std::ofstream out(g_input, std::ios::binary | std::ios::trunc);
+    out.write(reinterpret_cast<const char*>(data), static_cast<std::streamsize>(size));
+  }
+  try {
+    const reldyn::DualArmSetup setup = reldyn::load_dual_arm_setup(g_input);
+    // A loaded setup must be usable: finite poses and gravity.
+    if (!setup.mounting().rotation.allFinite() || !setup.mounting().position.allFinite() ||
+        !setup.gravity_in_base(setup.arm_A).allFinite()) {
+      std::fprintf(stderr, "setup loaded with non-finite values\n");
+      std::abort();
+    }
+  } catch (const reldyn::Error& e) {
+    one_line_or_abort(e.what());
+  }
+  return 0;
+}

@@ -1,0 +1,24 @@
+#!/usr/bin/env bash
+# Installs the build into a temporary prefix, builds examples/ against it as an outside
+# project, and runs the installed CLI, the example and (if built) the installed Python module,
+# all from outside the build tree. Usage: test_install.sh BUILD_DIR SOURCE_DIR
+set -euo pipefail
+build=$1 source=$2
+work=$(mktemp -d)
+trap 'rm -rf "$work"' EXIT
+prefix=$work/prefix
+
+cmake --install "$build" --prefix "$prefix" > "$work/install.log"
+cmake -S "$source/examples" -B "$work/examples" -DCMAKE_PREFIX_PATH="$prefix" -DCMAKE_BUILD_TYPE=Release > /dev/null
+cmake --build "$work/examples" -j2 > /dev/null
+
+cd "$source"  # the examples' setup paths are relative to the repository root
+"$prefix/bin/reldyn" terms models/lwr4_ur5.yaml --q 0.3,0.5,-0.2,-1.2,0.4,0.8,0.1,0.2,-1.2,1.5,-0.8,-1.4,0.3 > /dev/null
+"$work/examples/terms_and_torques" models/dual_lwr4.yaml > /dev/null
+"$work/examples/terms_and_torques" models/lwr4_ur5.yaml | grep -q "7 + 6 joints"
+
+module=$(find "$prefix" -name 'reldyn*.so' -path '*-packages*' | head -n 1)
+if [ -n "$module" ]; then
+  PYTHONPATH=$(dirname "$module") /usr/bin/python3 examples/python/terms_and_torques.py models/lwr4_ur5.yaml > /dev/null
+fi
+echo "install_and_examples: ok ($prefix)"

@@ -1,0 +1,75 @@
+// The control cycle with the fast backend must not touch the heap: a counting hook
+// (bench/allocation_counter.cpp, linked into this test) counts every malloc and operator new
+// over 10,000 cycles after warm-up, on the states and controller `reldyn bench` runs.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <memory>
+
+#include "allocation_counter.hpp"
+#include "cycle_bench.hpp"
+#include "reldyn/setup/dual_arm_setup.hpp"
+#include "test_support.hpp"
+
+namespace reldyn::testing {
+namespace {
+
+constexpr int kCycles = 10000;
+
+class NoAllocation : public ::testing::Test {
+ protected:
+  NoAllocation()
+      : setup_(load_dual_arm_setup(reference_setup())),
+        dual_(make_dual_arm(setup_, ArmBackend::fast)),
+        inputs_(bench::bench_inputs(dual_, 64)) {}
+
+  const bench::CycleInput& input(int i) const { return inputs_[static_cast<std::size_t>(i) % inputs_.size()]; }
+
+  DualArmSetup setup_;
+  DualArm dual_;
+  std::vector<bench::CycleInput> inputs_;
+};
+
+TEST_F(NoAllocation, CounterSeesAllocations) {
+  const std::uint64_t before = bench::allocation_count();
+  auto p = std::make_unique<double>(1.0);
+  const VectorX v = VectorX::Zero(100);
+  EXPECT_GE(bench::allocation_count() - before, 2u);
+  EXPECT_EQ(*p + v.sum(), 1.0);
+}
+
+TEST_F(NoAllocation, ControlCycle) {
+  HybridController controller(make_dual_arm(setup_, ArmBackend::fast), bench::bench_controller_config(dual_));
+  controller.reset(input(0).q);
+  const auto step = [&](int i) {
+    const bench::CycleInput& in = input(i);
+    return controller.step(in.q, in.dq, in.ft, in.target, &in.absolute)[0];
+  };
+  double sink = 0.0;
+  for (int i = 0; i < 200; ++i) sink += step(i);  // warm-up
+  const std::uint64_t before = bench::allocation_count();
+  for (int i = 0; i < kCycles; ++i) sink += step(i);
+  EXPECT_EQ(bench::allocation_count() - before, 0u) << "heap allocations in " << kCycles << " control cycles";
+  EXPECT_TRUE(std::isfinite(sink));
+}
+
+TEST_F(NoAllocation, ModelCycle) {
+  DualArmData data = dual_.make_data();
+  VectorX tau(dual_.dof());
+  const VectorX tau0 = VectorX::Constant(dual_.dof(), 1.0);
+  const Vector6 u = Vector6::Constant(0.5);
+  for (const OperationalSpaceOptions options : {OperationalSpaceOptions{}, bench::bench_controller_config(dual_).op}) {
+    const auto cycle = [&](int i) {
+      dual_.compute(input(i).q, input(i).dq, options, data);
+      relative_torque(data.arm_A, data.arm_B, data.relative, u, tau0, tau);
+    };
+    for (int i = 0; i < 200; ++i) cycle(i);
+    const std::uint64_t before = bench::allocation_count();
+    for (int i = 0; i < kCycles; ++i) cycle(i);
+    EXPECT_EQ(bench::allocation_count() - before, 0u)
+        << "heap allocations in " << kCycles << " model cycles (dc_inverse " << options.dc_inverse << ")";
+  }
+}
+
+}  // namespace
+}  // namespace reldyn::testing
