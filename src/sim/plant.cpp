@@ -173,6 +173,8 @@ std::string Plant::build_mjcf(const DualArmSetup& setup) {
     }
   }
   if (options_.cabinet.enabled) {
+    // "front" looks at the cabinet's back: this one looks over the robot's shoulder at the doors.
+    add(doc, world, "camera", {{"name", "cabinet"}, {"pos", "-0.7 -0.9 1.9"}, {"xyaxes", "0.562 -0.827 0 0.440 0.299 0.847"}, {"fovy", "50"}});
     const CabinetOptions& c = options_.cabinet;
     const double t = 0.02, w = c.door_width, h = c.door_height;
     const Vector3& p = c.door_plane_point;

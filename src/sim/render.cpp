@@ -90,7 +90,8 @@ void render_snapshots(const Scenario& s, const RunResult& run, const std::string
   const int w = 640, h = 400;
   const mjrRect viewport{0, 0, w, h};
   cam.type = mjCAMERA_FIXED;
-  cam.fixedcamid = mj_name2id(m, mjOBJ_CAMERA, "front");
+  const int cabinet_camera = mj_name2id(m, mjOBJ_CAMERA, "cabinet");
+  cam.fixedcamid = cabinet_camera >= 0 ? cabinet_camera : mj_name2id(m, mjOBJ_CAMERA, "front");
   std::vector<unsigned char> rgb(3 * w * h);
   auto draw = [&](const Snapshot& sn) {
     for (int i = 0; i < m->nq && i < static_cast<int>(sn.qpos.size()); ++i) d->qpos[i] = sn.qpos[i];
