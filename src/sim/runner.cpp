@@ -8,11 +8,11 @@
 #include <deque>
 #include <fstream>
 #include <random>
-#include <sstream>
 
 #include "reldyn/core/error.hpp"
 #include "reldyn/setup/combined_urdf.hpp"
 #include "reldyn/sim/scenario.hpp"
+#include "reldyn/urdf/arm_description.hpp"
 
 namespace reldyn::sim {
 
@@ -29,6 +29,17 @@ Pose compose(const Pose& a, const Pose& b) {
   out.rotation = a.rotation * b.rotation;
   out.position = a.position + a.rotation * b.position;
   return out;
+}
+
+// A chain's tip pose in its base at q = 0: the product of its joint origins.
+Pose pose_at_zero(const ArmDescription& chain) {
+  Pose pose;
+  for (const ChainJoint& joint : chain.joints) pose = compose(pose, joint.origin);
+  return pose;
+}
+
+Pose pose_at_zero(const ArmSetup& arm, const std::string& link) {
+  return pose_at_zero(load_arm_description(arm.urdf, arm.base_link, link));
 }
 
 // Damped least squares IK for one arm's tip pose (in its base frame); deterministic seeds.
@@ -144,58 +155,17 @@ RunResult run_scenario_run(const Scenario& s, const RunSpec& run, const RunOptio
     cc.absolute_kd = s.reference_task.kd;
   }
   // Sensor frame in the tool frame, and the tool's load, from B's own description at q = 0.
+  const Pose sensor = pose_at_zero(setup.arm_B, s.sensor_frame);
+  cc.sensor_in_tool = compose(inverse(pose_at_zero(setup.arm_B, setup.arm_B.tip_link)), sensor);
   ToolLoad load;
-  {
-    ArmSetup sensor_arm = setup.arm_B;
-    sensor_arm.tip_link = s.sensor_frame;
-    auto sensor_model = make_arm_model(setup, sensor_arm, ArmBackend::kdl);
-    ArmTerms ts(7), tt(7);
-    const VectorX z = VectorX::Zero(7);
-    sensor_model->compute(z, z, ts);
-    dual.arm_B().compute(z, z, tt);
-    cc.sensor_in_tool = compose(inverse(tt.tip), ts.tip);
-    for (const std::string& link : s.tool_links) {
-      ArmSetup link_arm = setup.arm_B;
-      link_arm.tip_link = link;
-      auto lm = make_arm_model(setup, link_arm, ArmBackend::kdl);
-      // The link's mass and COM from the gravity torque difference is awkward; read the URDF.
-      (void)lm;
-    }
-  }
-  {
-    // Tool mass/COM from the URDF (the same description the models are built from).
-    std::ifstream in(setup.arm_B.urdf);
-    const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
-    for (const std::string& link : s.tool_links) {
-      const auto at = text.find("<link name=\"" + link + "\"");
-      if (at == std::string::npos) throw Error("sensor.tool_links: no link '" + link + "' in " + setup.arm_B.urdf);
-      const auto end = text.find("</link>", at);
-      const std::string body = text.substr(at, end - at);
-      const auto m = body.find("<mass value=\"");
-      const auto o = body.find("<origin xyz=\"");
-      if (m == std::string::npos) continue;
-      const double mass = std::stod(body.substr(m + 13));
-      Vector3 com = Vector3::Zero();
-      if (o != std::string::npos) {
-        std::istringstream xyz(body.substr(o + 13));
-        xyz >> com.x() >> com.y() >> com.z();
-      }
-      // The tool links here are rigidly attached at the sensor frame with the same orientation.
-      ArmSetup link_arm = setup.arm_B;
-      link_arm.tip_link = link;
-      auto lm = make_arm_model(setup, link_arm, ArmBackend::kdl);
-      ArmSetup sensor_arm = setup.arm_B;
-      sensor_arm.tip_link = s.sensor_frame;
-      auto sm = make_arm_model(setup, sensor_arm, ArmBackend::kdl);
-      ArmTerms tl(7), tsn(7);
-      const VectorX z = VectorX::Zero(7);
-      lm->compute(z, z, tl);
-      sm->compute(z, z, tsn);
-      const Pose link_in_sensor = compose(inverse(tsn.tip), tl.tip);
-      const Vector3 c = link_in_sensor.position + link_in_sensor.rotation * com;
-      load.com = (load.com * load.mass + c * mass) / (load.mass + mass);
-      load.mass += mass;
-    }
+  for (const std::string& link : s.tool_links) {
+    const ArmDescription chain = load_arm_description(setup.arm_B.urdf, setup.arm_B.base_link, link);
+    const BodyInertia& inertia = chain.joints.back().child_inertia;
+    if (inertia.mass <= 0.0) continue;
+    const Pose link_in_sensor = compose(inverse(sensor), pose_at_zero(chain));
+    const Vector3 com = link_in_sensor.position + link_in_sensor.rotation * inertia.com;
+    load.com = (load.com * load.mass + com * inertia.mass) / (load.mass + inertia.mass);
+    load.mass += inertia.mass;
   }
   const Vector3 gravity_B = setup.gravity_in_base(setup.arm_B);
   if (s.plant.chain.enabled && s.payload_known) {
