@@ -58,7 +58,6 @@ VectorX solve_ik(ArmModel& arm, const Pose& target, const std::string& which) {
       std::uniform_real_distribution<double> u(0.6 * lim.lower(i), 0.6 * lim.upper(i));
       q(i) = u(rng);
     }
-    const VectorX seed = q;
     double err = 1e9;
     for (int it = 0; it < 400; ++it) {
       arm.compute(q, zero, terms);
@@ -79,7 +78,6 @@ VectorX solve_ik(ArmModel& arm, const Pose& target, const std::string& which) {
       q += scale * dq;
       for (int i = 0; i < n; ++i) q(i) = std::clamp(q(i), 0.95 * lim.lower(i), 0.95 * lim.upper(i));
     }
-    (void)seed;
     if (err > 1e-6) continue;
     double score = 1e9;
     for (int i = 0; i < n; ++i) {
