@@ -42,6 +42,16 @@ std::string setting_choice(py::handle value, const std::string& key) {
   return value.cast<std::string>();
 }
 
+// A measured vector: None gives zeros, the size must match (the CLI's message), but
+// non-finite entries are passed on to the controller, which holds a safe output.
+VectorX measured(const char* option, const std::optional<VectorX>& v, Eigen::Index size) {
+  if (v && v->size() != size) {
+    throw Error(std::string(option) + " has " + std::to_string(v->size()) + " values, expected " +
+                std::to_string(size));
+  }
+  return v ? *v : VectorX::Zero(size);
+}
+
 // Each setting's name, how to read it into the config and how to show it. Joint-space
 // settings have n = dof entries; an empty array means "none" for them.
 struct Setting {
@@ -91,6 +101,22 @@ const std::map<std::string, Setting>& settings() {
           c.op.inertia = parse_options("relative", setting_choice(v, k)).inertia;
         },
         [](const C& c) { return py::cast(c.op.inertia == InertiaFormula::exact ? "exact" : "paper"); }}},
+      {"singularity",
+       {[](C& c, py::handle v, const std::string& k, int) {
+          c.op.singularity = parse_singularity(setting_choice(v, k));
+        },
+        [](const C& c) { return py::cast(singularity_name(c.op.singularity)); }}},
+      {"min_eigenvalue",
+       {[](C& c, py::handle v, const std::string& k, int) {
+          double value = 0.0;
+          try {
+            value = v.cast<double>();
+          } catch (const py::cast_error&) {
+            throw Error("controller: '" + k + "' has the wrong type");
+          }
+          c.op.min_eigenvalue = checked_min_eigenvalue(value);
+        },
+        [](const C& c) { return py::cast(c.op.min_eigenvalue); }}},
       {"composition",
        {[](C& c, py::handle v, const std::string& k, int) {
           const std::string name = setting_choice(v, k);
@@ -163,14 +189,22 @@ class PyController {
 
   void reset(const VectorX& q) { controller_->reset(checked("--q", q, dual_arm_.dof())); }
 
+  // The last step's fault text (static in the controller), or None.
+  py::object fault() const {
+    const char* text = controller_->data().fault;
+    return text == nullptr ? py::object(py::none()) : py::object(py::str(text));
+  }
+
   VectorX step(const VectorX& q, const std::optional<VectorX>& dq, const std::optional<VectorX>& position,
                const std::optional<MatrixX>& rotation, const std::optional<VectorX>& velocity,
                const std::optional<VectorX>& acceleration, const std::optional<VectorX>& wrench,
                const std::optional<VectorX>& ft_force, const std::optional<VectorX>& ft_torque,
                const std::optional<Pose>& absolute_pose, const std::optional<VectorX>& absolute_velocity) {
     const Eigen::Index n = dual_arm_.dof();
-    const VectorX qv = checked("--q", q, n);
-    const VectorX dqv = checked("--dq", dq, n);
+    // Measurements (joint state, F/T reading) may be non-finite: the controller's fault
+    // handling takes over (fault, faults). Only their sizes are bad input.
+    const VectorX qv = measured("--q", q, n);
+    const VectorX dqv = measured("--dq", dq, n);
     RelativeTarget target;
     target.position = checked("position", position, 3);
     if (rotation) {
@@ -181,8 +215,8 @@ class PyController {
     target.acceleration = checked("acceleration", acceleration, 6);
     target.wrench = checked("wrench", wrench, 6);
     FtReading ft;
-    ft.force = checked("ft_force", ft_force, 3);
-    ft.torque = checked("ft_torque", ft_torque, 3);
+    ft.force = measured("ft_force", ft_force, 3);
+    ft.torque = measured("ft_torque", ft_torque, 3);
     AbsoluteTarget absolute;
     if (absolute_pose) absolute.pose = *absolute_pose;
     absolute.velocity = checked("absolute_velocity", absolute_velocity, 6);
@@ -211,12 +245,19 @@ Controller(dual_arm, **settings)
 
 dual_arm: a reldyn.DualArm; the controller keeps its own copy of both arm models. settings
 (see configure()): jacobian ("relative" | "identity_wrench"), inertia ("exact" | "paper"),
-composition ("unified" | "unified_projected" | "paper"), rate_hz, task_rotation (3 x 3), position_axes and
+singularity ("none" | "clamp" | "damped") and min_eigenvalue (σ_min, 1/kg resp. 1/(kg·m²),
+finite and > 0, default 1e-3): Λ_R where J_R loses rank, as in DualArm.terms() (with "none"
+a step at such a configuration raises reldyn.Error), composition ("unified" |
+"unified_projected" | "paper"), rate_hz, task_rotation (3 x 3), position_axes and
 orientation_axes (3 entries, 1 = position-, 0 = force-controlled), kp, kv, kp_force, ki_force,
 kd_force, integral_limit, absolute_kp, absolute_kd (6 entries or one number, task axes),
 coriolis, absolute_task (bool), posture_kp, posture_kd, torque_limit (n entries or one
 number; None = none), sensor_in_tool (reldyn.Pose). Sign conventions: the include file
-reldyn/control/hybrid_controller.hpp. Raises reldyn.Error for a bad setting.)doc")
+reldyn/control/hybrid_controller.hpp. Raises reldyn.Error for a bad setting.
+
+Safe behaviour (docs/reliability.md section 4): a non-finite F/T reading is replaced by the
+last finite one, a non-finite joint state or torque makes the step output gravity torques;
+fault, faults, saturated, max_torque_ratio, condition_number and regularised report it.)doc")
       .def(py::init<py::handle, const py::kwargs&>(), py::arg("dual_arm"))
       .def("configure", &PyController::configure,
            "Changes the given settings (keyword arguments, as in the constructor); resets the "
@@ -235,7 +276,14 @@ q, dq: measured joint state (n,). Desired relative motion in {2}: position (3,),
 (3 x 3), velocity and acceleration (6,), wrench (6,, tool on environment); defaults zero /
 identity. ft_force, ft_torque (3,): F/T reading, environment on tool, in the sensor frame,
 tool weight removed. absolute_pose (reldyn.Pose of A's tip in {1}) and absolute_velocity
-(6,) enable the reference arm's absolute task (needs absolute_task=True).)doc")
+(6,) enable the reference arm's absolute task (needs absolute_task=True). Units SI (m, rad,
+m/s, rad/s, N, N·m); the torques are N·m.
+
+q, dq, ft_force and ft_torque are measurements: non-finite entries do not raise but are
+handled by the controller (F/T: the last finite reading is held; joint state: gravity
+torques of the last finite state are output), and fault says so. Wrong sizes and
+non-finite targets raise reldyn.Error; so does a configuration where J_R loses rank with
+singularity="none".)doc")
       .def_property_readonly("tau", output(&HybridControllerData::tau), "Applied torques of the last step (n,).")
       .def_property_readonly("tau_requested", output(&HybridControllerData::tau_requested),
                              "Torques before saturation (n,).")
@@ -253,7 +301,26 @@ tool weight removed. absolute_pose (reldyn.Pose of A's tip in {1}) and absolute_
       .def_property_readonly("saturated", output(&HybridControllerData::saturated),
                              "Whether the last step clamped a torque.")
       .def_property_readonly("max_torque_ratio", output(&HybridControllerData::max_torque_ratio),
-                             "max |τ_requested| / limit of the last step.");
+                             "max |τ_requested| / limit of the last step (0 without torque_limit, and in "
+                             "a step that held gravity torques).")
+      .def_property_readonly("fault", &PyController::fault,
+                             "What went wrong in the last step (str), e.g. \"F/T reading not finite: "
+                             "holding the last finite reading\", or None.")
+      .def_property_readonly("faults", output(&HybridControllerData::faults),
+                             "Number of steps with a fault since the last reset() (int).")
+      .def_property_readonly("last_ft_force", [](const PyController& c) { return c.data().last_ft.force; },
+                             "The F/T force (3,), N, in the sensor frame, that the controller used last: the "
+                             "last finite reading (zeros before any).")
+      .def_property_readonly("last_ft_torque", [](const PyController& c) { return c.data().last_ft.torque; },
+                             "The F/T moment (3,), N·m, in the sensor frame, that the controller used last.")
+      .def_property_readonly("condition_number",
+                             [](const PyController& c) { return c.data().relative.op.condition_number; },
+                             "‖Λ_R⁻¹‖₁ ‖Λ_R‖₁ of the unregularised Λ_R⁻¹ in the last step that computed the "
+                             "model (exact inertia; 0 with inertia=\"paper\"; not updated by a step that "
+                             "held gravity for a non-finite joint state).")
+      .def_property_readonly("regularised", [](const PyController& c) { return c.data().relative.op.regularised; },
+                             "Whether the singularity handling changed Λ_R in the last step that computed "
+                             "the model.");
 }
 
 }  // namespace reldyn::python

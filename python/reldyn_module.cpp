@@ -6,6 +6,8 @@
 #include <pybind11/stl.h>
 
 #include <cmath>
+#include <cstdio>
+#include <cstdlib>
 #include <optional>
 #include <string>
 
@@ -41,8 +43,22 @@ struct TermsResult {
   MatrixX6 Jbar_R;
   MatrixX null_space;
   VectorX tau;
+  double condition_number = 0.0;  // RelativeData::op, of the unregularised Λ_R⁻¹
+  bool regularised = false;
   ArmResult A, B;
 };
+
+// A double as Python's repr() spells it (the shortest text that reads back the same value).
+std::string shortest(double x) {
+  if (std::isnan(x)) return "nan";
+  if (std::isinf(x)) return x > 0 ? "inf" : "-inf";
+  char text[32];
+  for (int precision = 1; precision <= 17; ++precision) {
+    std::snprintf(text, sizeof text, "%.*g", precision, x);
+    if (std::strtod(text, nullptr) == x) break;
+  }
+  return text;
+}
 
 ArmBackend parse_backend(const std::string& name) {
   if (name == "kdl") return ArmBackend::kdl;
@@ -71,8 +87,9 @@ class PyDualArm {
   DualArm& dual_arm() { return dual_arm_; }
   const DualArm& dual_arm() const { return dual_arm_; }
 
-  TermsResult terms(const VectorX& q, const std::optional<VectorX>& dq, const std::optional<VectorX>& u) {
-    compute(q, dq, OperationalSpaceOptions{});
+  TermsResult terms(const VectorX& q, const std::optional<VectorX>& dq, const std::optional<VectorX>& u,
+                    const std::string& singularity, double min_eigenvalue) {
+    compute(q, dq, parse_options("relative", "exact", singularity, min_eigenvalue));
     const Vector6 u6 = checked("--u", u, 6);
     TermsResult out;
     const RelativeData& rel = data_.relative;
@@ -83,6 +100,8 @@ class PyDualArm {
     out.Jdot_qdot_R = rel.jdot_qdot;
     out.Jdot_qdot_R_identity_wrench = rel.jdot_qdot_identity_wrench;
     out.Lambda_R = rel.op.inertia;
+    out.condition_number = rel.op.condition_number;
+    out.regularised = rel.op.regularised;
     paper_relative_inertia(dual_arm_.model(), data_.arm_A, data_.arm_B, RelativeJacobian::relative,
                            out.Lambda_R_paper);
     out.Jbar_R = rel.op.dc_inverse;
@@ -96,8 +115,9 @@ class PyDualArm {
   }
 
   VectorX torque(const VectorX& q, const std::optional<VectorX>& dq, const std::optional<VectorX>& u,
-                 const std::optional<VectorX>& tau0, const std::string& jacobian, const std::string& inertia) {
-    OperationalSpaceOptions options = parse_options(jacobian, inertia);
+                 const std::optional<VectorX>& tau0, const std::string& jacobian, const std::string& inertia,
+                 const std::string& singularity, double min_eigenvalue) {
+    OperationalSpaceOptions options = parse_options(jacobian, inertia, singularity, min_eigenvalue);
     options.dc_inverse = false;  // the torque does not need J̄
     compute(q, dq, options);
     const Vector6 u6 = checked("--u", u, 6);
@@ -207,7 +227,8 @@ VectorX checked(const char* option, const std::optional<VectorX>& v, Eigen::Inde
   return *v;
 }
 
-OperationalSpaceOptions parse_options(const std::string& jacobian, const std::string& inertia) {
+OperationalSpaceOptions parse_options(const std::string& jacobian, const std::string& inertia,
+                                      const std::string& singularity, double min_eigenvalue) {
   OperationalSpaceOptions options;
   if (jacobian == "identity_wrench") {
     options.jacobian = RelativeJacobian::identity_wrench;
@@ -219,7 +240,32 @@ OperationalSpaceOptions parse_options(const std::string& jacobian, const std::st
   } else if (inertia != "exact") {
     throw Error("unknown inertia '" + inertia + "' (exact or paper)");
   }
+  options.singularity = parse_singularity(singularity);
+  options.min_eigenvalue = checked_min_eigenvalue(min_eigenvalue);
   return options;
+}
+
+SingularityHandling parse_singularity(const std::string& singularity) {
+  if (singularity == "none") return SingularityHandling::none;
+  if (singularity == "clamp") return SingularityHandling::clamp;
+  if (singularity == "damped") return SingularityHandling::damped;
+  throw Error("unknown singularity '" + singularity + "' (none, clamp or damped)");
+}
+
+const char* singularity_name(SingularityHandling handling) {
+  switch (handling) {
+    case SingularityHandling::clamp: return "clamp";
+    case SingularityHandling::damped: return "damped";
+    case SingularityHandling::none: break;
+  }
+  return "none";
+}
+
+double checked_min_eigenvalue(double min_eigenvalue) {
+  if (!(std::isfinite(min_eigenvalue) && min_eigenvalue > 0.0)) {
+    throw Error("min_eigenvalue must be finite and > 0, got " + shortest(min_eigenvalue));
+  }
+  return min_eigenvalue;
 }
 
 DualArm& dual_arm_of(py::handle dual_arm) { return dual_arm.cast<PyDualArm&>().dual_arm(); }
@@ -241,6 +287,7 @@ stand-alone arms' own models. Arrays are numpy float64, SI units, twists and wre
     d = reldyn.DualArm("models/dual_lwr4.yaml")
     t = d.terms(q, dq)           # t.J_R (6 x n), t.Lambda_R (6 x 6), t.A.M, ...
     tau = d.torque(q, dq, u)     # eq. (6), tau0 = 0
+    t = d.terms(q, singularity="clamp")   # bounded Λ_R near rank loss; t.regularised, t.condition_number
 
     c = reldyn.Controller(d, kp=100.0, kv=20.0)   # hybrid force/position control
     c.reset(q); tau = c.step(q, dq, position=p_d, rotation=R_d)
@@ -297,12 +344,20 @@ Bad input raises reldyn.Error (a ValueError) with the message `reldyn terms` pri
       .def_readonly("Jdot_qdot_R", &TermsResult::Jdot_qdot_R, "J̇_R q̇ (6,).")
       .def_readonly("Jdot_qdot_R_identity_wrench", &TermsResult::Jdot_qdot_R_identity_wrench,
                     "J̇'_R q̇ (6,).")
-      .def_readonly("Lambda_R", &TermsResult::Lambda_R, "Exact relative inertia (J_R A_T⁻¹ J_Rᵀ)⁻¹ (6 x 6).")
+      .def_readonly("Lambda_R", &TermsResult::Lambda_R,
+                    "Relative inertia (J_R A_T⁻¹ J_Rᵀ)⁻¹ (6 x 6; kg, kg·m, kg·m²), exact unless the "
+                    "singularity handling regularised it (see regularised).")
       .def_readonly("Lambda_R_paper", &TermsResult::Lambda_R_paper, "The paper's eq. (17) (6 x 6).")
       .def_readonly("Jbar_R", &TermsResult::Jbar_R, "Dynamically consistent inverse A_T⁻¹ J_Rᵀ Λ_R (n x 6).")
       .def_readonly("null_space", &TermsResult::null_space,
                     "Nᵀ = I − J_Rᵀ J̄_Rᵀ (n x n): torques through it cause no relative acceleration.")
-      .def_readonly("tau", &TermsResult::tau, "Eq. (6) torque for u, τ0 = 0 (n,).")
+      .def_readonly("tau", &TermsResult::tau, "Eq. (6) torque for u, τ0 = 0 (n,), N·m, with this Lambda_R.")
+      .def_readonly("condition_number", &TermsResult::condition_number,
+                    "‖Λ_R⁻¹‖₁ ‖Λ_R‖₁ of the model's own, unregularised Λ_R⁻¹ = J_R A_T⁻¹ J_Rᵀ (dimensionless; "
+                    "4.5e15 = 1/ε where Λ_R⁻¹ is numerically singular). Not in the CLI's JSON.")
+      .def_readonly("regularised", &TermsResult::regularised,
+                    "True when the singularity handling changed Lambda_R (always for \"damped\"; for "
+                    "\"clamp\" only where an eigenvalue of Λ_R⁻¹ is below min_eigenvalue). Not in the CLI's JSON.")
       .def_readonly("A", &TermsResult::A, "Arm A's terms (reference arm), in its base {1}.")
       .def_readonly("B", &TermsResult::B, "Arm B's terms (tool arm), in its base {4}.")
       .def("to_dict", &terms_dict, "The CLI's JSON object (same keys, arms under 'arms'), arrays as numpy.");
@@ -316,20 +371,30 @@ to the file. backend: "kdl", "mujoco" or "fast", the per-arm model used for ever
 Arm A is the reference arm, B the tool arm. Raises reldyn.Error for a bad setup.)doc")
       .def(py::init<const std::string&, const std::string&>(), py::arg("setup"), py::arg("backend") = "kdl")
       .def("terms", &PyDualArm::terms, py::arg("q"), py::arg("dq") = py::none(), py::arg("u") = py::none(),
+           py::kw_only(), py::arg("singularity") = "none", py::arg("min_eigenvalue") = 1e-3,
            R"doc(Every modular term for (q, dq), like `reldyn terms`.
 
 q, dq: (n,) joint positions (rad) and velocities (rad/s), arm A first; dq defaults to zeros.
-u: (6,) commanded relative acceleration [linear; angular] in {2} for t.tau; default zeros.
-Returns a Terms. Raises reldyn.Error on a wrong size, a non-finite value, or a configuration
-where J_R loses rank (no Λ_R).)doc")
+u: (6,) commanded relative acceleration [linear; angular] (m/s², rad/s²) in {2} for t.tau;
+default zeros.
+singularity: what Λ_R is where J_R (nearly) loses rank (docs/reliability.md): "none" (exact;
+raises reldyn.Error where Λ_R⁻¹ is singular, rcond₁ < 1e-12), "clamp" (eigenvalues σ of
+Λ_R⁻¹ raised to min_eigenvalue: exact wherever every σ ≥ min_eigenvalue) or "damped"
+((Λ_R⁻¹ + min_eigenvalue I)⁻¹ everywhere). min_eigenvalue: σ_min in units of Λ_R⁻¹ (1/kg on
+translations, 1/(kg·m²) on rotations), finite and > 0; both regularisations give
+‖Λ_R‖₂ ≤ 1/min_eigenvalue. t.condition_number and t.regularised report what happened.
+Returns a Terms. Raises reldyn.Error on a wrong size, a non-finite value, a bad singularity
+or min_eigenvalue, or (singularity="none") a configuration where J_R loses rank (no Λ_R).)doc")
       .def("torque", &PyDualArm::torque, py::arg("q"), py::arg("dq") = py::none(), py::arg("u") = py::none(),
            py::arg("tau0") = py::none(), py::kw_only(), py::arg("jacobian") = "relative",
-           py::arg("inertia") = "exact",
-           R"doc(Joint torques (n,) of eq. (6): τ = Jᵀ Λ (u − J̇ q̇) + Nᵀ τ0 + h + g.
+           py::arg("inertia") = "exact", py::arg("singularity") = "none", py::arg("min_eigenvalue") = 1e-3,
+           R"doc(Joint torques (n,), N·m, of eq. (6): τ = Jᵀ Λ (u − J̇ q̇) + Nᵀ τ0 + h + g.
 
-q, dq, u as in terms(); tau0: (n,) null-space torque, default zeros. jacobian: "relative"
-(J_R) or "identity_wrench" (J'_R); inertia: "exact" or "paper" (eq. 17). With the defaults
-and tau0 = None this equals terms(q, dq, u).tau.)doc")
+q, dq, u as in terms(); tau0: (n,) null-space torque (N·m), default zeros. jacobian: "relative"
+(J_R) or "identity_wrench" (J'_R); inertia: "exact" or "paper" (eq. 17). singularity ("none" |
+"clamp" | "damped") and min_eigenvalue as in terms(); they apply to the exact inertia only
+(eq. 17 uses pseudoinverses and never raises). With the same options and tau0 = None this
+equals terms(q, dq, u, singularity=..., min_eigenvalue=...).tau.)doc")
       .def_property_readonly("dof", &PyDualArm::dof, "Number of joints n = n_A + n_B.")
       .def_property_readonly("dof_A", [](const PyDualArm& d) { return d.dual_arm().arm_A().dof(); },
                              "Number of joints of arm A.")

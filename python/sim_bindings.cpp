@@ -48,6 +48,9 @@ py::dict metrics_dict(const sim::Scenario& s, const sim::RunResult& r) {
   d["realtime_factor"] = r.realtime_factor;
   d["max_condition_number"] = r.max_condition_number;
   d["regularised_fraction"] = r.regularised_fraction;
+  d["joint_limit_fraction"] = r.joint_limit_fraction;
+  d["min_joint_limit_margin_rad"] = r.min_joint_limit_margin_rad;
+  d["closest_limit_joint"] = r.closest_limit_joint;
   d["diverged"] = r.diverged;
   d["failure"] = r.failure;
   return d;

@@ -3,8 +3,8 @@
 # the sponge) to 1.55 m beyond the start and back: the tool arm B stretches out, then the
 # reference arm A is pulled along. No contact, position control on every axis, torques saturated
 # at the URDF limits. Measured: Λ_R's condition number rises from 3.1e3 to 1.2e4, no run diverges;
-# the run does not reach the relative-Jacobian rank loss of tests/test_singularity.cpp (the
-# relative position saturates at ≈ 1.75 m), see docs/reliability.md.
+# the run does not reach the relative-Jacobian rank loss of tests/test_singularity.cpp: B's wrist
+# runs into its joint limits first (joint_limit_fraction 0.84 in metrics.json), see docs/reliability.md.
 #   build/bin/reldyn sim scenarios/singularity.yaml --out out/singularity
 # metrics.json reports max_condition_number (1-norm, of the model's Λ_R⁻¹) and
 # regularised_fraction per run; log_<run>.csv has lambda_condition per control cycle.

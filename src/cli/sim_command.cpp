@@ -54,6 +54,9 @@ nlohmann::json run_json(const sim::Scenario& s, const sim::RunResult& r) {
           {"realtime_factor", r.realtime_factor},
           {"max_condition_number", r.max_condition_number},
           {"regularised_fraction", r.regularised_fraction},
+          {"joint_limit_fraction", r.joint_limit_fraction},
+          {"min_joint_limit_margin_rad", r.min_joint_limit_margin_rad},
+          {"closest_limit_joint", r.closest_limit_joint},
           {"diverged", r.diverged},
           {"failure", r.failure}};
 }

@@ -5,6 +5,7 @@
 #include <memory>
 #include <vector>
 
+#include <Eigen/Geometry>
 #include <mujoco/mujoco.h>
 
 #include "reldyn/core/error.hpp"
@@ -36,7 +37,12 @@ struct MujocoArm::Impl {
         full_inertia(static_cast<std::size_t>(model->nv * model->nv)),
         jacp(static_cast<std::size_t>(3 * model->nv)),
         jacr(static_cast<std::size_t>(3 * model->nv)),
-        bias(static_cast<std::size_t>(model->nv)) {}
+        bias(static_cast<std::size_t>(model->nv)) {
+    // The bodies from the root down to the tip, root first: the tip's acceleration only
+    // accumulates along them.
+    for (int b = tip_body; b > 0; b = model->body_parentid[b]) tip_path.push_back(b);
+    std::reverse(tip_path.begin(), tip_path.end());
+  }
   ~Impl() {
     mj_deleteData(data);
     mj_deleteModel(model);
@@ -48,6 +54,7 @@ struct MujocoArm::Impl {
   mjData* data;
   std::vector<int> qpos_adr, dof_adr;  // of the chain's moving joints, in chain order
   int tip_body;
+  std::vector<int> tip_path;  // bodies world (excluded) -> tip
   // Row-major MuJoCo scratch, nv wide.
   std::vector<mjtNum> full_inertia, jacp, jacr, bias;
 };
@@ -136,8 +143,11 @@ MujocoArm::MujocoArm(const std::string& urdf_path, const std::string& base_link,
     }
   }
   const int tip = body_id(model, tip_link, urdf_path);
+  // MuJoCo's own gravity stays zero: h comes from mj_rne without it, and g from the arm's
+  // gravity_ in compute().
+  mju_zero3(model->opt.gravity);
   impl_ = std::make_unique<Impl>(guard.release(), std::move(qpos_adr), std::move(dof_adr), tip);
-  if (pruned) mj_setConst(impl_->model, impl_->data);  // refresh subtree masses
+  if (pruned) mj_setConst(impl_->model, impl_->data);  // refresh subtree masses (g uses them)
 }
 
 MujocoArm::MujocoArm(const MujocoArm& other)
@@ -152,7 +162,7 @@ std::unique_ptr<ArmModel> MujocoArm::clone() const {
   return std::unique_ptr<ArmModel>(new MujocoArm(*this));
 }
 
-// The gravity stays in ArmModel: compute() writes it into opt.gravity only for g.
+// The gravity stays in ArmModel (MuJoCo's opt.gravity stays zero): compute() uses it only for g.
 void MujocoArm::set_gravity(const Vector3& gravity_in_base) {
   ArmModel::set_gravity(gravity_in_base);
 }
@@ -171,8 +181,8 @@ void MujocoArm::compute(const Eigen::Ref<const VectorX>& q, const Eigen::Ref<con
   for (int i = 0; i < n; ++i) {
     d->qpos[k.qpos_adr[static_cast<std::size_t>(i)]] = q[i];
   }
-  mju_zero(d->qvel, m->nv);
-  mju_zero(d->qacc, m->nv);
+  // qvel of dofs off the chain stays zero from mj_makeData; qacc is not used (mj_rne without
+  // the acceleration term, cacc formed below).
 
   mj_kinematics(m, d);
   mj_comPos(m, d);
@@ -189,24 +199,42 @@ void MujocoArm::compute(const Eigen::Ref<const VectorX>& q, const Eigen::Ref<con
   const Eigen::Map<const RowMajor3X> jacp(k.jacp.data(), 3, m->nv);
   const Eigen::Map<const RowMajor3X> jacr(k.jacr.data(), 3, m->nv);
 
-  // g: bias forces at rest with the arm's gravity.
-  mj_comVel(m, d);
-  mju_copy3(m->opt.gravity, gravity_.data());
-  mj_rne(m, d, 0, k.bias.data());
-  for (int i = 0; i < n; ++i) out.gravity[i] = k.bias[static_cast<std::size_t>(k.dof_adr[i])];
+  // g needs no velocity pass: the gravity torque of a joint is that of its subtree's weight,
+  // M_s gravity at the subtree COM c_s, so g_i = -cdof_i . [(c_s - c_0) x M_s gravity; M_s gravity]
+  // (cdof is [angular; linear] about the root's subtree COM c_0, as in mj_rne); what mj_rne
+  // gives at q̇ = 0, without its body-by-body passes.
+  for (int i = 0; i < n; ++i) {
+    const int dof = k.dof_adr[static_cast<std::size_t>(i)];
+    const int body = m->dof_bodyid[dof];
+    const Vector3 weight = m->body_subtreemass[body] * gravity_;
+    const Vector3 lever = Eigen::Map<const Vector3>(d->subtree_com + 3 * body) -
+                          Eigen::Map<const Vector3>(d->subtree_com + 3 * m->body_rootid[body]);
+    const Eigen::Map<const Vector6> cdof(d->cdof + 6 * dof);
+    out.gravity[i] = -(cdof.head<3>().dot(lever.cross(weight)) + cdof.tail<3>().dot(weight));
+  }
 
-  // h: bias forces at dq without gravity.
+  // h: bias forces at dq (opt.gravity is zero), the one velocity-dependent pass.
   for (int i = 0; i < n; ++i) d->qvel[k.dof_adr[static_cast<std::size_t>(i)]] = dq[i];
   mj_comVel(m, d);
-  mju_zero3(m->opt.gravity);
   mj_rne(m, d, 0, k.bias.data());
   for (int i = 0; i < n; ++i) out.coriolis[i] = k.bias[static_cast<std::size_t>(k.dof_adr[i])];
 
-  // J̇q̇: body accelerations at q̈ = 0 without gravity (MuJoCo 2.2 has no mj_jacDot).
-  // mj_objectAcceleration returns [angular; linear] in the world frame, already converted from
-  // MuJoCo's spatial (subtree-com based) acceleration to the classical one of the point; that
-  // point is the body frame origin for mjOBJ_XBODY (mjOBJ_BODY would give the COM's).
-  mj_rnePostConstraint(m, d);
+  // J̇q̇: the tip body's acceleration at q̈ = 0 without gravity (MuJoCo 2.2 has no mj_jacDot).
+  // That is cacc as mj_rnePostConstraint computes it (cacc = cacc_parent + cdof_dot q̇ from a
+  // resting world), summed here only along the bodies above the tip: the rest of that call
+  // (external, contact and constraint forces, cfrc_int of every body) is not needed.
+  // mj_objectAcceleration reads only the tip's cacc and cvel and returns [angular; linear] in
+  // the world frame, converted from MuJoCo's spatial (subtree-com based) acceleration to the
+  // classical one of the point; that point is the body frame origin for mjOBJ_XBODY
+  // (mjOBJ_BODY would give the COM's).
+  Vector6 tip_cacc = Vector6::Zero();
+  for (const int body : k.tip_path) {
+    const int adr = m->body_dofadr[body];
+    for (int j = 0; j < m->body_dofnum[body]; ++j) {
+      tip_cacc += d->qvel[adr + j] * Eigen::Map<const Vector6>(d->cdof_dot + 6 * (adr + j));
+    }
+  }
+  Eigen::Map<Vector6>(d->cacc + 6 * k.tip_body) = tip_cacc;
   mjtNum acceleration[6];
   mj_objectAcceleration(m, d, mjOBJ_XBODY, k.tip_body, acceleration, 0);
   out.jdot_qdot << acceleration[3], acceleration[4], acceleration[5], acceleration[0],

@@ -140,10 +140,8 @@ RunResult run_scenario_run(const Scenario& s, const RunSpec& run, const RunOptio
   res.inertia = conf.inertia;
   res.force_law = conf.force_law;
   cc.position_axes = s.position_axes;
-  if (!s.configurations.at(run.configuration).config.orientation_axes.isApprox(Vector3::Ones()) ||
-      s.orientation_axes.isApprox(Vector3::Ones())) {
-    cc.orientation_axes = conf.config.orientation_axes.cwiseMin(s.orientation_axes);
-  }
+  // An orientation axis is position-controlled when both the task and the configuration say so.
+  cc.orientation_axes = conf.config.orientation_axes.cwiseMin(s.orientation_axes);
   DualArm dual = make_dual_arm(setup);
   cc.torque_limit.resize(14);
   cc.torque_limit << dual.arm_A().info().limits.effort, dual.arm_B().info().limits.effort;
@@ -248,7 +246,14 @@ RunResult run_scenario_run(const Scenario& s, const RunSpec& run, const RunOptio
   }
 
   double sum_f = 0, sum_f2 = 0, sum_fs = 0, sum_p2 = 0, sum_o2 = 0;
-  long n_stats = 0, n_contact = 0, n_ticks = 0, n_saturated = 0, n_regularised = 0;
+  long n_stats = 0, n_contact = 0, n_ticks = 0, n_saturated = 0, n_regularised = 0, n_at_limit = 0;
+  const ArmInfo& info_A = controller.dual_arm().arm_A().info();
+  const ArmInfo& info_B = controller.dual_arm().arm_B().info();
+  const int dof_A = static_cast<int>(info_A.joint_names.size());
+  VectorX lower(14), upper(14);
+  lower << info_A.limits.lower, info_B.limits.lower;
+  upper << info_A.limits.upper, info_B.limits.upper;
+  res.min_joint_limit_margin_rad = INFINITY;
   const Vector3 ref_start = plant.site_pose("gripper_tcp").position;
   const double snapshot_every = s.duration_s / std::max(1, opts.snapshots);
   double next_snapshot = 0.0, next_frame = 0.0;
@@ -371,6 +376,16 @@ RunResult run_scenario_run(const Scenario& s, const RunSpec& run, const RunOptio
         ++n_ticks;
         if (cd.saturated) ++n_saturated;
         if (cd.relative.op.regularised) ++n_regularised;
+        {
+          Eigen::Index closest = 0;
+          const double margin = (m.q - lower).cwiseMin(upper - m.q).minCoeff(&closest);
+          if (margin < 1.0 * M_PI / 180.0) ++n_at_limit;
+          if (margin < res.min_joint_limit_margin_rad) {
+            res.min_joint_limit_margin_rad = margin;
+            const int i = static_cast<int>(closest);
+            res.closest_limit_joint = i < dof_A ? "A." + info_A.joint_names[i] : "B." + info_B.joint_names[i - dof_A];
+          }
+        }
         res.max_condition_number = std::max(res.max_condition_number, cd.relative.op.condition_number);
         if (e_pos.norm() > 0.5 || !std::isfinite(e_pos.norm())) throw Error("relative position error above 0.5 m");
         if (t >= s.settle_s) {
@@ -448,6 +463,7 @@ RunResult run_scenario_run(const Scenario& s, const RunSpec& run, const RunOptio
   }
   res.saturated_fraction = n_ticks ? static_cast<double>(n_saturated) / n_ticks : 0.0;
   res.regularised_fraction = n_ticks ? static_cast<double>(n_regularised) / n_ticks : 0.0;
+  res.joint_limit_fraction = n_ticks ? static_cast<double>(n_at_limit) / n_ticks : 0.0;
   if (opts.progress) opts.progress(1.0);
   return res;
 }

@@ -125,3 +125,23 @@ def test_bad_scenario_files_exit_2(tmp_path, old, new, message):
     text = text.replace(old, new, 1).replace("setup: ../models/dual_lwr4.yaml", f"setup: {ROOT / 'models' / 'dual_lwr4.yaml'}")
     (tmp_path / "s.yaml").write_text(text)
     expect_error(run("sim", tmp_path / "s.yaml", "--out", tmp_path / "out", "--no-render", "--no-plots"), message)
+
+
+def test_singularity_scenario_reports_joint_limits(tmp_path):
+    """The singularity scenario's orientation drift comes from B's wrist stopping at its joint
+    limit: the metrics must say so (joint_limit_fraction, the joint, the margin past the limit),
+    and the chain-cleaning task, which stays inside the limits, must report none."""
+    import json
+    r = run("sim", "scenarios/singularity.yaml", "--out", tmp_path / "s", "--run", "clamp_1000hz_none",
+            "--duration", "3", "--no-render", "--no-plots")
+    assert r.returncode == 0, r.stderr
+    (m,) = json.loads((tmp_path / "s" / "metrics.json").read_text())["runs"]
+    assert m["closest_limit_joint"] == "B.lwr_joint_7"
+    assert m["min_joint_limit_margin_rad"] < 0.0       # past the limit: the plant's joint stop
+    assert 0.1 < m["joint_limit_fraction"] < 1.0
+    r = run("sim", "scenarios/chain_cleaning.yaml", "--out", tmp_path / "c", "--run", "default_125hz_none",
+            "--duration", "2", "--no-render", "--no-plots")
+    assert r.returncode == 0, r.stderr
+    (m,) = json.loads((tmp_path / "c" / "metrics.json").read_text())["runs"]
+    assert m["joint_limit_fraction"] == 0.0
+    assert m["min_joint_limit_margin_rad"] > 0.0174

@@ -1,7 +1,8 @@
 // Arm backend on MuJoCo 2.2: the stand-alone arm's URDF is loaded into its own mjModel
 // (fixed links kept, not fused) and the terms come from mj_kinematics, mj_comPos, mj_crb,
-// mj_fullM, mj_jacBody and mj_rne. An independent path to check the other backends, and a
-// baseline for `reldyn bench`.
+// mj_fullM, mj_jacBody, one velocity pass (mj_comVel + mj_rne for h, the bias acceleration
+// cdof_dot q̇ for J̇q̇) and the subtree masses and COMs (g). An independent path to check the
+// other backends, and a baseline for `reldyn bench`.
 #pragma once
 
 #include <memory>

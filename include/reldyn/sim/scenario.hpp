@@ -120,6 +120,10 @@ struct RunResult {
   // Exact Λ_R: largest 1-norm condition number of the model's Λ_R⁻¹ over the run, and the
   // fraction of control cycles in which the singularity handling changed Λ_R.
   double max_condition_number = 0, regularised_fraction = 0;
+  // Joint limits (URDF): fraction of control cycles with some joint within 1° of a limit (the
+  // plant stops it there, the controller's model does not know), and the joint closest to one.
+  double joint_limit_fraction = 0, min_joint_limit_margin_rad = 0;
+  std::string closest_limit_joint;
   bool diverged = false;
   std::string failure;
   std::string operator_mode;  // none | commanded | external_force
