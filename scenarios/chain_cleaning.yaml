@@ -25,13 +25,18 @@ task:
   trajectory: {axis: 2, kind: sin, amplitude: 0.12, omega: 1.26}
 sensor: {frame: ft_sensor_frame, tool_links: [sponge], noise_N: 0.0, delay_cycles: 0}
 configurations:
-  # Ours (docs/control.md): J_R, exact Λ_R, force outside Λ_R, orientation held.
+  # Ours (docs/control.md): J_R, exact Λ_R, force outside Λ_R, orientation held. The unified law,
+  # not unified_projected: the projected law multiplies the motion gains by the eigenvalues of
+  # (Λ⁻¹)_ΩΩ Λ_ΩΩ (5.3–5.9 here) whenever the sponge is off the chain, which diverges with
+  # one cycle of measurement delay at 125 Hz (docs/reliability.md, robustness sweep). K_p 800,
+  # K_v 45 (ζ = 0.8): the sampled PD loop at 125 Hz stays stable with 2 cycles of delay up to a
+  # model 1.4× too heavy (K_p 1000, K_v 63: 1.03×), at 5.3 instead of 4.3 mm of position error.
   default:
     jacobian: relative
     inertia: exact
-    force_law: unified_projected
-    kp: [1000, 0, 1000, 1000, 1000, 1000]
-    kv: [63, 0, 63, 63, 63, 63]
+    force_law: unified
+    kp: [800, 0, 800, 800, 800, 800]
+    kv: [45, 0, 45, 45, 45, 45]
     kp_force: [0, 0.2, 0, 0, 0, 0]
     ki_force: [0, 5, 0, 0, 0, 0]
     kd_force: [0, 30, 0, 0, 0, 0]
@@ -40,13 +45,13 @@ configurations:
     posture_kd: 10        # 1/s
     reference_hold_kp: [300, 300, 300, 3, 3, 3]   # the reference arm holds its pose (null space)
     reference_hold_kd: [20, 20, 20, 0.1, 0.1, 0.1]
-  # Ours at 1 kHz (per-rate gains): the same law with 4× stiffer, equally damped relative
-  # motion axes (ω = 63 rad/s, ζ = 1; ωT = 0.063 at 1 kHz, 0.5 at 125 Hz would be too close to
-  # the sampling limit). The error from sponge friction on the light axes scales with 1/K_p.
+  # Ours at 1 kHz (per-rate gains): the same law with 5× stiffer relative motion axes
+  # (ω = 63 rad/s, ζ = 1; ωT = 0.063 at 1 kHz, 0.5 at 125 Hz would be too close to the sampling
+  # limit). The error from sponge friction on the light axes scales with 1/K_p.
   default_1khz:
     jacobian: relative
     inertia: exact
-    force_law: unified_projected
+    force_law: unified
     kp: [4000, 0, 4000, 4000, 4000, 4000]
     kv: [126, 0, 126, 126, 126, 126]
     kp_force: [0, 0.2, 0, 0, 0, 0]

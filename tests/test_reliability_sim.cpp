@@ -327,5 +327,32 @@ TEST(Soak, ChainCleaningUnderRandomDisturbances) {
   fs::remove(options.log_csv);
 }
 
+// The robustness sweep's delayed cases (docs/reliability.md §2): the default chain-cleaning
+// configuration at 125 Hz with 2 control cycles of measurement delay on q, q̇ and F/T keeps
+// contact. With unified_projected, whose motion gain is
+// (Λ⁻¹)_ΩΩ Λ_ΩΩ ≈ 5.6 while the sponge is off the chain, the same case diverges.
+TEST(Delay, ChainCleaningSurvivesTwoCyclesAt125Hz) {
+  sim::Scenario s = sim::load_scenario(source_path("scenarios/chain_cleaning.yaml"));
+  s.duration_s = 3.0;
+  s.settle_s = 1.5;
+  s.delay_cycles = 2;
+  sim::RunSpec run;
+  run.name = "delay";
+  run.configuration = "default";
+  run.disturbance = "none";
+  run.rate_hz = 125;
+  sim::RunOptions options;
+  options.snapshots = 0;
+  ASSERT_EQ(s.configurations.at("default").force_law, "unified");
+  const sim::RunResult r = sim::run_scenario_run(s, run, options);
+  ASSERT_FALSE(r.diverged) << r.failure;
+  EXPECT_GE(r.contact_fraction, 0.95);
+  EXPECT_LT(r.force_rms_error, 0.5);
+
+  s.configurations.at("default").config.composition = ForceComposition::unified_projected;
+  const sim::RunResult projected = sim::run_scenario_run(s, run, options);
+  EXPECT_TRUE(projected.diverged) << "unified_projected now survives 2 cycles of delay: update docs/reliability.md";
+}
+
 }  // namespace
 }  // namespace reldyn::testing

@@ -34,6 +34,10 @@
 //  - ForceComposition::unified_projected: F = Ω Λ (Ω f*_P − J̇q̇) + Ω̄ (f_d − K_pF (f_R − f_d)
 //       − K_iF ∫ − Λ Ω̄ K_dF ẋ): the motion wrench (and the drift compensation) is projected off
 //       the force axes, so the task wrench along a force axis is exactly the force command.
+//       Only for force axes in persistent contact: while a force axis is free, the motion axes
+//       accelerate with (Λ⁻¹)_ΩΩ Λ_ΩΩ f*_P, gains multiplied by up to its largest eigenvalue
+//       (5.3–5.9 in Experiment 1), which a measurement delay turns into divergence
+//       (docs/reliability.md). `unified` has gain 1 both in free motion and in rigid contact.
 // The integral of the force error is clamped per axis (anti-windup) and is frozen while the
 // joint torques saturate.
 //
