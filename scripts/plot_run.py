@@ -66,6 +66,24 @@ def force_panel(ax, log, run, label=True):
         ax.legend(loc="best", fontsize=7)
 
 
+def conditioning_panel(ax, log, run):
+    """For runs without a force task: κ₁ of Λ_R⁻¹ (log scale) and the largest requested torque ratio."""
+    t = log["t"]
+    ax.semilogy(t, np.maximum(log["lambda_condition"], 1.0), lw=1.0, color="tab:purple", label="κ₁(Λ_R⁻¹)")
+    ax.set_ylabel("condition number")
+    shade_settle(ax, run)
+    twin = ax.twinx()
+    twin.plot(t, log["max_torque_ratio"], lw=0.8, color="tab:gray", label="max |τ|/limit (requested)")
+    twin.set_ylabel("max |τ| / limit")
+    twin.set_ylim(0, max(1.05, min(2.0, float(np.max(log["max_torque_ratio"])) * 1.05)))
+    lines = ax.get_lines() + twin.get_lines()
+    ax.legend(lines, [l.get_label() for l in lines], loc="best", fontsize=7)
+
+
+def has_force_task(log):
+    return any(np.any(np.abs(log["f_rel_d_" + a]) > 1e-9) for a in "xyz")
+
+
 def run_figure(log, run, out):
     t = log["t"]
     fig, axs = plt.subplots(4, 1, figsize=(8, 9), sharex=True)
@@ -75,7 +93,10 @@ def run_figure(log, run, out):
         ax.set_ylabel("x_R%s [mm]" % a)
         shade_settle(ax, run)
         ax.legend(loc="best", fontsize=7)
-    force_panel(axs[2], log, run)
+    if has_force_task(log):
+        force_panel(axs[2], log, run)
+    else:
+        conditioning_panel(axs[2], log, run)
     for a, c in zip("xyz", ("tab:red", "tab:green", "tab:blue")):
         axs[3].plot(t, log["ref_" + a] - log["ref_" + a][0], color=c, lw=1.0, label="x_A%s" % a)
     axs[3].set_ylabel("reference EE (world) − start [m]")

@@ -127,13 +127,44 @@ def test_bad_scenario_files_exit_2(tmp_path, old, new, message):
     expect_error(run("sim", tmp_path / "s.yaml", "--out", tmp_path / "out", "--no-render", "--no-plots"), message)
 
 
-def test_singularity_scenario_reports_joint_limits(tmp_path):
-    """The singularity scenario's orientation drift comes from B's wrist stopping at its joint
-    limit: the metrics must say so (joint_limit_fraction, the joint, the margin past the limit),
-    and the chain-cleaning task, which stays inside the limits, must report none."""
+def test_singularity_scenario_reaches_the_rank_loss(tmp_path):
+    """scenarios/singularity.yaml: B starts straight (its own Jacobian rank-deficient), then both
+    arms straighten along the shoulder line and J_R loses rank (κ₁ of Λ_R⁻¹ beyond 1e7). With
+    clamp at 125 Hz the run passes through with torques within the limits and no joint at a
+    limit; the exact Λ_R asks for more than 100× the torque limits there and the run diverges."""
     import json
-    r = run("sim", "scenarios/singularity.yaml", "--out", tmp_path / "s", "--run", "clamp_1000hz_none",
-            "--duration", "3", "--no-render", "--no-plots")
+    r = run("sim", "scenarios/singularity.yaml", "--out", tmp_path / "s", "--run", "clamp_125hz_none",
+            "exact_1000hz_none", "--duration", "6", "--no-render", "--no-plots")
+    assert r.returncode == 0, r.stderr
+    runs = {m["name"]: m for m in json.loads((tmp_path / "s" / "metrics.json").read_text())["runs"]}
+    clamp, exact = runs["clamp_125hz_none"], runs["exact_1000hz_none"]
+    assert not clamp["diverged"], clamp["failure"]
+    assert clamp["max_condition_number"] > 1e7
+    assert 0.1 < clamp["regularised_fraction"] < 1.0
+    assert clamp["max_torque_ratio_requested"] < 1.0
+    assert clamp["joint_limit_fraction"] == 0.0
+    assert exact["diverged"]
+    assert exact["max_torque_ratio_requested"] > 100
+
+
+def test_joint_limits_are_reported(tmp_path):
+    """The joint-limit metrics: the previous singularity scenario (the relative target pulled
+    1.55 m along {2} z from a regular start) runs B's wrist past its ±170° limit (the plant's
+    joint stop, unknown to the controller); the chain-cleaning task stays inside the limits."""
+    import json
+    text = (ROOT / "scenarios" / "singularity.yaml").read_text()
+    for old, new in [("position: [0, 1.0669, 1.1553], axes: {x: [0, 0, -1], y: [-1, 0, 0]}",
+                      "position: [0.65, 0.2, 0.9], axes: {x: [0, 0, -1], y: [1, 0, 0]}"),
+                     ("position: [0, 0, -2.4438], axes: {x: [-1, 0, 0], y: [0, 1, 0]}",
+                      "position: [0, -0.015, 0.30], axes: {x: [1, 0, 0], y: [0, 0, -1]}"),
+                     ("amplitude: -0.35", "amplitude: 1.55"),
+                     ("setup: ../models/dual_lwr4.yaml", "setup: %s" % (ROOT / "models" / "dual_lwr4.yaml"))]:
+        assert old in text, old
+        text = text.replace(old, new)
+    scenario = tmp_path / "limits.yaml"
+    scenario.write_text(text)
+    r = run("sim", scenario, "--out", tmp_path / "s", "--run", "clamp_1000hz_none", "--duration", "3",
+            "--no-render", "--no-plots")
     assert r.returncode == 0, r.stderr
     (m,) = json.loads((tmp_path / "s" / "metrics.json").read_text())["runs"]
     assert m["closest_limit_joint"] == "B.lwr_joint_7"
