@@ -8,6 +8,7 @@
 #include <fstream>
 #include <optional>
 #include <sstream>
+#include <variant>
 
 #include "bindings.hpp"
 #include "reldyn/core/error.hpp"
@@ -19,40 +20,12 @@ namespace reldyn::python {
 
 namespace {
 
-// The keys of a run in `reldyn sim`'s metrics.json (src/cli/sim_command.cpp; the Python test
-// compares the two).
+// A run's metrics: the same list as `reldyn sim`'s metrics.json (sim::run_metrics).
 py::dict metrics_dict(const sim::Scenario& s, const sim::RunResult& r) {
   py::dict d;
-  d["name"] = r.spec.name;
-  d["configuration"] = r.spec.configuration;
-  d["jacobian"] = r.jacobian;
-  d["inertia"] = r.inertia;
-  d["force_law"] = r.force_law;
-  d["control_rate_hz"] = r.spec.rate_hz;
-  d["disturbance"] = r.spec.disturbance;
-  d["operator"] = r.operator_mode;
-  d["duration_s"] = s.duration_s;
-  d["settle_s"] = s.settle_s;
-  d["force_desired_N"] = r.force_desired;
-  d["force_mean_N"] = r.force_mean;
-  d["force_rms_error_N"] = r.force_rms_error;
-  d["force_sensor_mean_N"] = r.force_sensor_mean;
-  d["contact_fraction"] = r.contact_fraction;
-  d["position_rms_error_m"] = r.position_rms_error;
-  d["position_max_error_m"] = r.max_position_error;
-  d["orientation_rms_error_rad"] = r.orientation_rms_error;
-  d["reference_travel_m"] = r.reference_travel;
-  d["max_torque_ratio"] = r.max_torque_ratio;
-  d["max_torque_ratio_requested"] = r.max_torque_ratio_requested;
-  d["saturated_fraction"] = r.saturated_fraction;
-  d["realtime_factor"] = r.realtime_factor;
-  d["max_condition_number"] = r.max_condition_number;
-  d["regularised_fraction"] = r.regularised_fraction;
-  d["joint_limit_fraction"] = r.joint_limit_fraction;
-  d["min_joint_limit_margin_rad"] = r.min_joint_limit_margin_rad;
-  d["closest_limit_joint"] = r.closest_limit_joint;
-  d["diverged"] = r.diverged;
-  d["failure"] = r.failure;
+  for (const auto& [key, value] : sim::run_metrics(s, r)) {
+    std::visit([&d, &key](const auto& v) { d[py::str(key)] = v; }, value);
+  }
   return d;
 }
 

@@ -8,6 +8,7 @@
 #include <filesystem>
 #include <fstream>
 #include <iostream>
+#include <variant>
 
 #include "cli_common.hpp"
 #include "reldyn/core/error.hpp"
@@ -29,36 +30,11 @@ struct SimOptions {
 };
 
 nlohmann::json run_json(const sim::Scenario& s, const sim::RunResult& r) {
-  return {{"name", r.spec.name},
-          {"configuration", r.spec.configuration},
-          {"jacobian", r.jacobian},
-          {"inertia", r.inertia},
-          {"force_law", r.force_law},
-          {"control_rate_hz", r.spec.rate_hz},
-          {"disturbance", r.spec.disturbance},
-          {"operator", r.operator_mode},
-          {"duration_s", s.duration_s},
-          {"settle_s", s.settle_s},
-          {"force_desired_N", r.force_desired},
-          {"force_mean_N", r.force_mean},
-          {"force_rms_error_N", r.force_rms_error},
-          {"force_sensor_mean_N", r.force_sensor_mean},
-          {"contact_fraction", r.contact_fraction},
-          {"position_rms_error_m", r.position_rms_error},
-          {"position_max_error_m", r.max_position_error},
-          {"orientation_rms_error_rad", r.orientation_rms_error},
-          {"reference_travel_m", r.reference_travel},
-          {"max_torque_ratio", r.max_torque_ratio},
-          {"max_torque_ratio_requested", r.max_torque_ratio_requested},
-          {"saturated_fraction", r.saturated_fraction},
-          {"realtime_factor", r.realtime_factor},
-          {"max_condition_number", r.max_condition_number},
-          {"regularised_fraction", r.regularised_fraction},
-          {"joint_limit_fraction", r.joint_limit_fraction},
-          {"min_joint_limit_margin_rad", r.min_joint_limit_margin_rad},
-          {"closest_limit_joint", r.closest_limit_joint},
-          {"diverged", r.diverged},
-          {"failure", r.failure}};
+  nlohmann::json out = nlohmann::json::object();
+  for (const auto& [key, value] : sim::run_metrics(s, r)) {
+    std::visit([&out, &key](const auto& v) { out[key] = v; }, value);
+  }
+  return out;
 }
 
 void progress_bar(const std::string& label, double fraction) {

@@ -468,4 +468,37 @@ RunResult run_scenario_run(const Scenario& s, const RunSpec& run, const RunOptio
   return res;
 }
 
+std::vector<std::pair<std::string, MetricValue>> run_metrics(const Scenario& s, const RunResult& r) {
+  return {{"name", r.spec.name},
+          {"configuration", r.spec.configuration},
+          {"jacobian", r.jacobian},
+          {"inertia", r.inertia},
+          {"force_law", r.force_law},
+          {"control_rate_hz", r.spec.rate_hz},
+          {"disturbance", r.spec.disturbance},
+          {"operator", r.operator_mode},
+          {"duration_s", s.duration_s},
+          {"settle_s", s.settle_s},
+          {"force_desired_N", r.force_desired},
+          {"force_mean_N", r.force_mean},
+          {"force_rms_error_N", r.force_rms_error},
+          {"force_sensor_mean_N", r.force_sensor_mean},
+          {"contact_fraction", r.contact_fraction},
+          {"position_rms_error_m", r.position_rms_error},
+          {"position_max_error_m", r.max_position_error},
+          {"orientation_rms_error_rad", r.orientation_rms_error},
+          {"reference_travel_m", r.reference_travel},
+          {"max_torque_ratio", r.max_torque_ratio},
+          {"max_torque_ratio_requested", r.max_torque_ratio_requested},
+          {"saturated_fraction", r.saturated_fraction},
+          {"realtime_factor", r.realtime_factor},
+          {"max_condition_number", r.max_condition_number},
+          {"regularised_fraction", r.regularised_fraction},
+          {"joint_limit_fraction", r.joint_limit_fraction},
+          {"min_joint_limit_margin_rad", r.min_joint_limit_margin_rad},
+          {"closest_limit_joint", r.closest_limit_joint},
+          {"diverged", r.diverged},
+          {"failure", r.failure}};
+}
+
 }  // namespace reldyn::sim

@@ -27,6 +27,8 @@
 #include <functional>
 #include <map>
 #include <string>
+#include <utility>
+#include <variant>
 #include <vector>
 
 #include "reldyn/control/hybrid_controller.hpp"
@@ -139,6 +141,11 @@ struct RunOptions {
 };
 
 RunResult run_scenario_run(const Scenario& scenario, const RunSpec& run, const RunOptions& options);
+
+// One run's metrics as (key, value) pairs: the run objects of `reldyn sim`'s metrics.json and the
+// Python module's run_scenario() dict are both written from this one list.
+using MetricValue = std::variant<double, bool, std::string>;
+std::vector<std::pair<std::string, MetricValue>> run_metrics(const Scenario& scenario, const RunResult& result);
 
 // Initial joint configuration (both arms) placing {2} and {3} as the scenario says, from the
 // controller's own arm models (inverse kinematics, deterministic).
