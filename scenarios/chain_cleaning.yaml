@@ -30,7 +30,7 @@ configurations:
   # (Λ⁻¹)_ΩΩ Λ_ΩΩ (5.3–5.9 here) whenever the sponge is off the chain, which diverges with
   # one cycle of measurement delay at 125 Hz (docs/reliability.md, robustness sweep). K_p 800,
   # K_v 45 (ζ = 0.8): the sampled PD loop at 125 Hz stays stable with 2 cycles of delay up to a
-  # model 1.4× too heavy (K_p 1000, K_v 63: 1.03×), at 5.3 instead of 4.3 mm of position error.
+  # model 1.4× too heavy (K_p 1000, K_v 63: 1.03×).
   default:
     jacobian: relative
     inertia: exact

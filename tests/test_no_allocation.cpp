@@ -39,7 +39,12 @@ TEST_F(NoAllocation, CounterSeesAllocations) {
 }
 
 TEST_F(NoAllocation, ControlCycle) {
-  HybridController controller(make_dual_arm(setup_, ArmBackend::fast), bench::bench_controller_config(dual_));
+  HybridControllerConfig config = bench::bench_controller_config(dual_);
+  // With a known payload on A (Experiment 1's chain bar): attach_tip_load runs every cycle.
+  config.payload_A.mass = 0.3;
+  config.payload_A.com = Vector3(0.0, 0.0, 0.28);
+  config.payload_A.inertia = Vector3(0.00625, 0.00625, 4.5e-5).asDiagonal();
+  HybridController controller(make_dual_arm(setup_, ArmBackend::fast), config);
   controller.reset(input(0).q);
   const auto step = [&](int i) {
     const bench::CycleInput& in = input(i);

@@ -18,6 +18,7 @@
 #include "reldyn/kdl/kdl_arm.hpp"
 #include "reldyn/mujoco/mujoco_arm.hpp"
 #include "reldyn/urdf/arm_description.hpp"
+#include "test_support.hpp"
 
 namespace reldyn {
 namespace {
@@ -436,6 +437,45 @@ TEST(Errors, BadStateVectors) {
     bad[2] = -INFINITY;
     expect_error([&] { arm->compute(ok, bad, terms); }, {"dq[2] is not finite (-inf)"});
   }
+}
+
+// attach_tip_load() against the same load written into the URDF as the tip link's <inertial>
+// (KDL then carries it as part of the chain): A, h and g agree, tip terms are unchanged.
+TEST(TipLoad, MatchesTheLoadAsPartOfTheUrdf) {
+  std::ifstream in(testing::source_path("models/lwr4_gripper.urdf"));
+  std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  const std::string tcp = "<link name=\"gripper_tcp\"/>";
+  ASSERT_NE(text.find(tcp), std::string::npos);
+  TipLoad load;
+  load.mass = 0.3;
+  load.com = Vector3(0.02, -0.01, 0.28);
+  load.inertia << 0.0063, 0.0002, -0.0001, 0.0002, 0.0062, 0.0003, -0.0001, 0.0003, 0.0006;
+  text.replace(text.find(tcp), tcp.size(),
+               "<link name=\"gripper_tcp\"><inertial><origin xyz=\"0.02 -0.01 0.28\" rpy=\"0 0 0\"/><mass value=\"0.3\"/>"
+               "<inertia ixx=\"0.0063\" ixy=\"0.0002\" ixz=\"-0.0001\" iyy=\"0.0062\" iyz=\"0.0003\" izz=\"0.0006\"/>"
+               "</inertial></link>");
+  const std::string loaded = write_temp("gripper_with_load.urdf", text);
+  KdlArm bare(testing::source_path("models/lwr4_gripper.urdf"), "lwr_base", "gripper_tcp");
+  KdlArm with_load(loaded, "lwr_base", "gripper_tcp");
+  const Vector3 gravity(0.8, -2.1, -9.5);
+  bare.set_gravity(gravity);
+  with_load.set_gravity(gravity);
+  std::mt19937 rng(11);
+  ArmTerms a(7), b(7);
+  for (int k = 0; k < 50; ++k) {
+    const VectorX q = testing::random_configuration(bare, rng);
+    const VectorX dq = testing::random_vector(7, rng, 1.5);
+    bare.compute(q, dq, a);
+    with_load.compute(q, dq, b);
+    attach_tip_load(load, gravity, dq, a);
+    EXPECT_LT((a.inertia - b.inertia).norm(), 1e-12 * std::max(1.0, b.inertia.norm()));
+    EXPECT_LT((a.coriolis - b.coriolis).norm(), 1e-11 * std::max(1.0, b.coriolis.norm()));
+    EXPECT_LT((a.gravity - b.gravity).norm(), 1e-11 * std::max(1.0, b.gravity.norm()));
+    EXPECT_LT((a.jacobian - b.jacobian).norm(), 1e-14);
+    EXPECT_LT((a.jdot_qdot - b.jdot_qdot).norm(), 1e-12);
+  }
+  EXPECT_THROW(attach_tip_load(TipLoad{-1.0}, gravity, VectorX::Zero(7), a), Error);
+  EXPECT_THROW(attach_tip_load(load, gravity, VectorX::Zero(6), a), Error);
 }
 
 }  // namespace

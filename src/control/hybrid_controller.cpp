@@ -40,11 +40,6 @@ void check_finite_nonnegative(const Vector6& v, const char* name) {
   }
 }
 
-HybridControllerConfig with_gravity(HybridControllerConfig c, const Vector3& gravity_A) {
-  c.gravity_A = gravity_A;
-  return c;
-}
-
 }  // namespace
 
 HybridControllerModel::HybridControllerModel(const RelativeModel& relative,
@@ -126,12 +121,6 @@ void hold_torque(const HybridControllerConfig& c, const ArmTerms& arm_A, const A
   ++data.faults;
   data.tau_requested.head(nA) = arm_A.gravity;
   data.tau_requested.tail(arm_B.dof()) = arm_B.gravity;
-  if (c.payload_mass_A > 0.0) {
-    Vector6 w;
-    w.head<3>() = c.payload_mass_A * c.gravity_A;
-    w.tail<3>() = (arm_A.tip.rotation * c.payload_com_A).cross(w.head<3>());
-    data.tau_requested.head(nA).noalias() -= arm_A.jacobian.transpose() * w;
-  }
   if (!data.tau_requested.allFinite()) data.tau_requested.setZero();
   data.saturated = false;
   data.max_torque_ratio = 0.0;
@@ -290,12 +279,6 @@ void hybrid_control_step(const HybridControllerModel& model, const ArmTerms& arm
     data.task_wrench.noalias() += omega_bar * force_part;
   }
   task_wrench_torque(arm_A, arm_B, rel, data.task_wrench, data.tau0, data.tau_requested);
-  if (c.payload_mass_A > 0.0) {
-    Vector6 w;
-    w.head<3>() = c.payload_mass_A * c.gravity_A;
-    w.tail<3>() = (arm_A.tip.rotation * c.payload_com_A).cross(w.head<3>());
-    data.tau_requested.head(nA).noalias() -= arm_A.jacobian.transpose() * w;
-  }
   if (!c.coriolis) {
     data.tau_requested.head(nA) -= arm_A.coriolis;
     data.tau_requested.tail(rm.dof_B()) -= arm_B.coriolis;
@@ -324,10 +307,13 @@ void hybrid_control_step(const HybridControllerModel& model, const ArmTerms& arm
 
 HybridController::HybridController(DualArm dual_arm, const HybridControllerConfig& config)
     : dual_arm_(std::move(dual_arm)),
-      model_(dual_arm_.model(), with_gravity(config, dual_arm_.arm_A().gravity())),
+      model_(dual_arm_.model(), config),
       data_(model_),
       terms_A_(dual_arm_.arm_A().dof()),
-      terms_B_(dual_arm_.arm_B().dof()) {}
+      terms_B_(dual_arm_.arm_B().dof()),
+      has_payload_(config.payload_A.mass > 0.0 || !config.payload_A.inertia.isZero(0.0)) {
+  attach_tip_load(config.payload_A, Vector3::Zero(), VectorX::Zero(terms_A_.dof()), terms_A_);  // validates it
+}
 
 void HybridController::reset(const Eigen::Ref<const VectorX>& q) { reset_controller(model_, q, data_); }
 
@@ -346,6 +332,7 @@ void HybridController::compute_terms(const Eigen::Ref<const VectorX>& q, const E
   if (!q.allFinite() || !dq.allFinite()) return;
   dual_arm_.arm_A().compute(q.head(nA), dq.head(nA), terms_A_);
   dual_arm_.arm_B().compute(q.tail(nB), dq.tail(nB), terms_B_);
+  if (has_payload_) attach_tip_load(model_.config().payload_A, dual_arm_.arm_A().gravity(), dq.head(nA), terms_A_);
 }
 
 const VectorX& HybridController::step_computed(const Eigen::Ref<const VectorX>& q,

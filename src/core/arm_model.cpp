@@ -1,5 +1,6 @@
 #include "reldyn/core/arm_model.hpp"
 
+#include <Eigen/Geometry>
 #include <cmath>
 #include <sstream>
 
@@ -14,6 +15,43 @@ void ArmTerms::resize(int dof) {
   inertia = MatrixX::Zero(dof, dof);
   coriolis = VectorX::Zero(dof);
   gravity = VectorX::Zero(dof);
+}
+
+void attach_tip_load(const TipLoad& load, const Vector3& gravity, const Eigen::Ref<const VectorX>& dq,
+                     ArmTerms& terms) {
+  if (!(load.mass >= 0.0) || !std::isfinite(load.mass) || !load.com.allFinite() || !load.inertia.allFinite()) {
+    throw Error("tip load: mass must be finite and >= 0, COM and inertia finite");
+  }
+  if (dq.size() != terms.dof()) throw Error("tip load: dq has the wrong size");
+  const Matrix3& R = terms.tip.rotation;
+  const Vector3 r = R * load.com;                                  // tip origin -> COM, base axes
+  const Matrix3 inertia_com = R * load.inertia * R.transpose();    // about the COM, base axes
+  const Matrix3 rx = skew(r);
+  // Spatial inertia about the tip origin for twists [v; ω] of the tip: v_com = v − r × ω.
+  Matrix6 M;
+  M.topLeftCorner<3, 3>() = load.mass * Matrix3::Identity();
+  M.topRightCorner<3, 3>() = -load.mass * rx;
+  M.bottomLeftCorner<3, 3>() = load.mass * rx;
+  M.bottomRightCorner<3, 3>() = inertia_com - load.mass * rx * rx;
+  // A += Jᵀ M J, one column at a time (no temporary matrix: allocation-free).
+  for (int j = 0; j < terms.dof(); ++j) {
+    const Vector6 mj = M * terms.jacobian.col(j);
+    terms.inertia.col(j).noalias() += terms.jacobian.transpose() * mj;
+  }
+  // Bias wrench about the tip origin at q̈ = 0: M J̇q̇ plus the velocity products
+  // f = m ω × (ω × r), n = ω × (I ω) + r × f.
+  Vector3 omega;
+  omega.noalias() = terms.jacobian.bottomRows<3>() * dq;
+  Vector6 bias;
+  bias.noalias() = M * terms.jdot_qdot;
+  const Vector3 f = load.mass * omega.cross(omega.cross(r));
+  bias.head<3>() += f;
+  bias.tail<3>() += omega.cross(inertia_com * omega) + r.cross(f);
+  terms.coriolis.noalias() += terms.jacobian.transpose() * bias;
+  Vector6 weight;
+  weight.head<3>() = load.mass * gravity;
+  weight.tail<3>() = r.cross(weight.head<3>());
+  terms.gravity.noalias() -= terms.jacobian.transpose() * weight;
 }
 
 namespace {

@@ -88,11 +88,10 @@ struct HybridControllerConfig {
   // F/T sensor frame {s} in the tool tip frame {3}.
   Pose sensor_in_tool;
 
-  // Known payload held by the reference arm (the robot's "load data"): its weight is added to
-  // A's gravity torques, −J_Aᵀ [m g; c × m g], c = R_A · payload_com (the COM in {2}).
-  double payload_mass_A = 0.0;
-  Vector3 payload_com_A = Vector3::Zero();
-  Vector3 gravity_A = Vector3::Zero();  // gravity in A's base (HybridController sets it)
+  // Known payload held by the reference arm (the robot's "load data": mass, COM and inertia in
+  // {2}). HybridController attaches it to A's terms (attach_tip_load: inertia, Coriolis and
+  // gravity); callers of hybrid_control_step() pass terms that already include it.
+  TipLoad payload_A;
 };
 
 // The constant part: configuration and the relative model (sizes and mounting).
@@ -227,6 +226,7 @@ class HybridController {
   HybridControllerModel model_;
   HybridControllerData data_;
   ArmTerms terms_A_, terms_B_;
+  bool has_payload_;
 };
 
 }  // namespace reldyn

@@ -42,6 +42,22 @@ struct ArmInfo {
   JointLimits limits;
 };
 
+// A rigid body fixed to an arm's tip that the arm's own model does not contain: a held object
+// or a tool (the robot's "load data").
+struct TipLoad {
+  double mass = 0.0;                   // kg
+  Vector3 com = Vector3::Zero();       // centre of mass in the tip frame (m)
+  Matrix3 inertia = Matrix3::Zero();   // rotational inertia about the COM, tip frame axes (kg·m²)
+};
+
+// Adds the load to terms computed for (q, dq) without it, as if it were one more rigid body of the
+// chain: A += Jᵀ M J, h += Jᵀ (M J̇q̇ + velocity products), g −= Jᵀ [m g; c × m g], with M the
+// load's spatial inertia about the tip origin and J the tip Jacobian. tip, jacobian and jdot_qdot
+// are unchanged (the tip frame stays the tool frame). gravity: in the arm's base frame.
+// Allocation-free. Throws reldyn::Error for a negative or non-finite load or a wrong dq size.
+void attach_tip_load(const TipLoad& load, const Vector3& gravity, const Eigen::Ref<const VectorX>& dq,
+                     ArmTerms& terms);
+
 class ArmModel {
  public:
   virtual ~ArmModel() = default;
