@@ -151,6 +151,21 @@ const std::map<std::string, Setting>& settings() {
       {"posture_kp", joint_setting(&C::posture_kp)},
       {"posture_kd", joint_setting(&C::posture_kd)},
       {"torque_limit", joint_setting(&C::torque_limit)},
+      {"payload_mass",
+       {[](C& c, py::handle v, const std::string& k, int) {
+          try {
+            c.payload_A.mass = v.cast<double>();
+          } catch (const py::cast_error&) {
+            throw Error("controller: '" + k + "' has the wrong type");
+          }
+        },
+        [](const C& c) { return py::cast(c.payload_A.mass); }}},
+      {"payload_com",
+       {[](C& c, py::handle v, const std::string& k, int) { c.payload_A.com = setting_array(v, k, 3); },
+        [](const C& c) { return py::cast(c.payload_A.com); }}},
+      {"payload_inertia",
+       {[](C& c, py::handle v, const std::string& k, int) { c.payload_A.inertia = setting_array(v, k, 3, 3); },
+        [](const C& c) { return py::cast(c.payload_A.inertia); }}},
       {"sensor_in_tool",
        {[](C& c, py::handle v, const std::string& k, int) {
           if (!py::isinstance<Pose>(v)) throw Error("controller: '" + k + "' must be a reldyn.Pose");
@@ -252,7 +267,9 @@ a step at such a configuration raises reldyn.Error), composition ("unified" |
 orientation_axes (3 entries, 1 = position-, 0 = force-controlled), kp, kv, kp_force, ki_force,
 kd_force, integral_limit, absolute_kp, absolute_kd (6 entries or one number, task axes),
 coriolis, absolute_task (bool), posture_kp, posture_kd, torque_limit (n entries or one
-number; None = none), sensor_in_tool (reldyn.Pose). Sign conventions: the include file
+number; None = none), sensor_in_tool (reldyn.Pose), payload_mass (kg), payload_com (3, m, in
+{2}) and payload_inertia (3 x 3, kg·m² about the COM, {2} axes): a load held by arm A, added to
+A's own terms (inertia, Coriolis, gravity). Sign conventions: the include file
 reldyn/control/hybrid_controller.hpp. Raises reldyn.Error for a bad setting.
 
 Safe behaviour (docs/reliability.md section 4): a non-finite F/T reading is replaced by the

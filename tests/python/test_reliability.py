@@ -351,3 +351,30 @@ def test_measurement_sizes_are_still_checked(dual_arm):
         c.step(q, position=[math.nan, 0, 0])  # a target is not a measurement
     with pytest.raises(reldyn.Error, match="--q entry 1 'nan' is not finite"):
         c.reset(np.r_[math.nan, q[1:]])
+
+
+def test_controller_payload_is_a_load_on_arm_a(dual_arm):
+    """payload_mass/com/inertia: at rest with no gains the step outputs h + g, so the payload adds
+    exactly −J_Aᵀ [m g_A; (R_A c) × m g_A] to A's torques and nothing to B's; bad values raise."""
+    q = np.array([0.3, 0.6, -0.2, -1.1, 0.4, 0.8, -0.3, -0.4, 0.7, 0.1, -1.2, -0.3, 0.9, 0.2])
+    dq = np.zeros(14)
+    com = np.array([0.01, -0.02, 0.28])
+    bare = reldyn.Controller(dual_arm)
+    loaded = reldyn.Controller(dual_arm, payload_mass=0.3, payload_com=com,
+                               payload_inertia=np.diag([0.00625, 0.00625, 4.5e-5]))
+    assert loaded.config["payload_mass"] == 0.3
+    for c in (bare, loaded):
+        c.reset(q)
+    t0 = bare.step(q, dq)
+    t1 = loaded.step(q, dq)
+    arm = dual_arm.terms(q).to_dict()["arms"]["A"]
+    weight = 0.3 * np.asarray(dual_arm.gravity_A)
+    wrench = np.concatenate([weight, np.cross(np.asarray(arm["R"]) @ com, weight)])
+    expected = -np.asarray(arm["J"]).T @ wrench
+    assert np.allclose(t1[:7] - t0[:7], expected, atol=1e-10)
+    assert np.array_equal(t1[7:], t0[7:])
+    assert np.linalg.norm(expected) > 0.1
+    with pytest.raises(reldyn.Error, match="tip load"):
+        reldyn.Controller(dual_arm, payload_mass=-1.0)
+    with pytest.raises(reldyn.Error, match="payload_com"):
+        reldyn.Controller(dual_arm, payload_com=[1.0, 2.0])
