@@ -74,14 +74,20 @@ Setting joint_setting(VectorX HybridControllerConfig::*field) {
           [field](const HybridControllerConfig& c) { return py::cast(c.*field); }};
 }
 
+// A scalar setting as T; throws reldyn::Error naming the key.
+template <typename T>
+T setting_scalar(py::handle value, const std::string& key) {
+  try {
+    return value.cast<T>();
+  } catch (const py::cast_error&) {
+    throw Error("controller: '" + key + "' has the wrong type");
+  }
+}
+
 template <typename T>
 Setting scalar_setting(T HybridControllerConfig::*field) {
   return {[field](HybridControllerConfig& c, py::handle v, const std::string& key, int) {
-            try {
-              c.*field = v.cast<T>();
-            } catch (const py::cast_error&) {
-              throw Error("controller: '" + key + "' has the wrong type");
-            }
+            c.*field = setting_scalar<T>(v, key);
           },
           [field](const HybridControllerConfig& c) { return py::cast(c.*field); }};
 }
@@ -108,13 +114,7 @@ const std::map<std::string, Setting>& settings() {
         [](const C& c) { return py::cast(singularity_name(c.op.singularity)); }}},
       {"min_eigenvalue",
        {[](C& c, py::handle v, const std::string& k, int) {
-          double value = 0.0;
-          try {
-            value = v.cast<double>();
-          } catch (const py::cast_error&) {
-            throw Error("controller: '" + k + "' has the wrong type");
-          }
-          c.op.min_eigenvalue = checked_min_eigenvalue(value);
+          c.op.min_eigenvalue = checked_min_eigenvalue(setting_scalar<double>(v, k));
         },
         [](const C& c) { return py::cast(c.op.min_eigenvalue); }}},
       {"composition",
@@ -152,13 +152,7 @@ const std::map<std::string, Setting>& settings() {
       {"posture_kd", joint_setting(&C::posture_kd)},
       {"torque_limit", joint_setting(&C::torque_limit)},
       {"payload_mass",
-       {[](C& c, py::handle v, const std::string& k, int) {
-          try {
-            c.payload_A.mass = v.cast<double>();
-          } catch (const py::cast_error&) {
-            throw Error("controller: '" + k + "' has the wrong type");
-          }
-        },
+       {[](C& c, py::handle v, const std::string& k, int) { c.payload_A.mass = setting_scalar<double>(v, k); },
         [](const C& c) { return py::cast(c.payload_A.mass); }}},
       {"payload_com",
        {[](C& c, py::handle v, const std::string& k, int) { c.payload_A.com = setting_array(v, k, 3); },

@@ -312,7 +312,7 @@ HybridController::HybridController(DualArm dual_arm, const HybridControllerConfi
       terms_A_(dual_arm_.arm_A().dof()),
       terms_B_(dual_arm_.arm_B().dof()),
       has_payload_(config.payload_A.mass > 0.0 || !config.payload_A.inertia.isZero(0.0)) {
-  attach_tip_load(config.payload_A, Vector3::Zero(), VectorX::Zero(terms_A_.dof()), terms_A_);  // validates it
+  check_tip_load(config.payload_A);
 }
 
 void HybridController::reset(const Eigen::Ref<const VectorX>& q) { reset_controller(model_, q, data_); }

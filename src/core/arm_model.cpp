@@ -17,11 +17,15 @@ void ArmTerms::resize(int dof) {
   gravity = VectorX::Zero(dof);
 }
 
-void attach_tip_load(const TipLoad& load, const Vector3& gravity, const Eigen::Ref<const VectorX>& dq,
-                     ArmTerms& terms) {
+void check_tip_load(const TipLoad& load) {
   if (!(load.mass >= 0.0) || !std::isfinite(load.mass) || !load.com.allFinite() || !load.inertia.allFinite()) {
     throw Error("tip load: mass must be finite and >= 0, COM and inertia finite");
   }
+}
+
+void attach_tip_load(const TipLoad& load, const Vector3& gravity, const Eigen::Ref<const VectorX>& dq,
+                     ArmTerms& terms) {
+  check_tip_load(load);
   if (dq.size() != terms.dof()) throw Error("tip load: dq has the wrong size");
   const Matrix3& R = terms.tip.rotation;
   const Vector3 r = R * load.com;                                  // tip origin -> COM, base axes

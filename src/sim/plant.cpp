@@ -155,11 +155,10 @@ std::string Plant::build_mjcf(const DualArmSetup& setup) {
   // 5. Task objects.
   if (options_.chain.enabled) {
     const ChainOptions& c = options_.chain;
-    XMLElement* bar = add(doc, a_tcp, "body", {{"name", "chain"}, {"pos", fmt(Vector3(0, 0, c.z_start + 0.5 * c.length))}});
-    const double I_long = c.mass * (c.length * c.length) / 12.0;
-    const double I_sec = c.mass * (2 * c.half_width) * (2 * c.half_width) / 6.0;
+    const TipLoad load = c.load();
+    XMLElement* bar = add(doc, a_tcp, "body", {{"name", "chain"}, {"pos", fmt(load.com)}});
     add(doc, bar, "inertial", {{"pos", "0 0 0"}, {"mass", fmt(std::max(c.mass, 1e-9))},
-        {"diaginertia", fmt(Vector3(I_long + 1e-9, I_long + 1e-9, I_sec + 1e-9))}});
+        {"diaginertia", fmt(Vector3((load.inertia.diagonal().array() + 1e-9).matrix()))}});
     XMLElement* g = add(doc, bar, "geom", {{"name", "chain_surface"}, {"type", "box"},
         {"size", fmt(Vector3(c.half_width, c.half_width, 0.5 * c.length))}, {"rgba", "0.5 0.5 0.55 0.35"}, {"group", "2"}});
     contact_surface(g);

@@ -166,12 +166,7 @@ RunResult run_scenario_run(const Scenario& s, const RunSpec& run, const RunOptio
   const Vector3 gravity_B = setup.gravity_in_base(setup.arm_B);
   if (s.plant.chain.enabled && s.payload_known) {
     // The chain is the reference arm's known payload (load data), COM on the gripper's z axis.
-    const ChainOptions& chain = s.plant.chain;
-    cc.payload_A.mass = chain.mass;
-    cc.payload_A.com = Vector3(0, 0, chain.z_start + 0.5 * chain.length);
-    const double long_axis = chain.mass * chain.length * chain.length / 12.0;  // a solid bar, as in the plant
-    const double section = chain.mass * (2 * chain.half_width) * (2 * chain.half_width) / 6.0;
-    cc.payload_A.inertia = Vector3(long_axis, long_axis, section).asDiagonal();
+    cc.payload_A = s.plant.chain.load();
   }
   // A configuration without a null-space pose task for A (the paper's: τ0 = 0) cannot be commanded:
   // its operator drags the gripper with a spring-damper force instead.

@@ -58,6 +58,9 @@ struct TipLoad {
 void attach_tip_load(const TipLoad& load, const Vector3& gravity, const Eigen::Ref<const VectorX>& dq,
                      ArmTerms& terms);
 
+// Throws reldyn::Error for a negative or non-finite mass, or a non-finite COM or inertia.
+void check_tip_load(const TipLoad& load);
+
 class ArmModel {
  public:
   virtual ~ArmModel() = default;

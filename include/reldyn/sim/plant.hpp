@@ -11,6 +11,7 @@
 #include <memory>
 #include <string>
 
+#include "reldyn/core/arm_model.hpp"
 #include "reldyn/core/types.hpp"
 #include "reldyn/setup/dual_arm_setup.hpp"
 
@@ -21,10 +22,21 @@ namespace reldyn::sim {
 
 struct ChainOptions {       // a rigid bar held by A's gripper (Experiment 1)
   bool enabled = false;
-  double mass = 0.3;        // kg (an unmodelled payload of arm A)
+  double mass = 0.3;        // kg
   double length = 0.5;      // along {2} z, from z_start
   double z_start = 0.03;
   double half_width = 0.015;  // square section; the wiped face is at y = −half_width in {2}
+
+  // As a load on A's tip (the plant's body and the controller's load data): a solid bar.
+  TipLoad load() const {
+    TipLoad l;
+    l.mass = mass;
+    l.com = Vector3(0.0, 0.0, z_start + 0.5 * length);
+    const double long_axis = mass * length * length / 12.0;
+    const double section = mass * (2 * half_width) * (2 * half_width) / 6.0;
+    l.inertia = Vector3(long_axis, long_axis, section).asDiagonal();
+    return l;
+  }
 };
 
 struct CabinetOptions {     // two hinged doors in a vertical plane (Experiment 2)
