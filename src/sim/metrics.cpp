@@ -3,6 +3,7 @@
 #include <cmath>
 #include <cstdio>
 #include <map>
+#include <stdexcept>
 
 
 namespace reldyn::sim {
@@ -11,8 +12,6 @@ namespace {
 
 using S = const Scenario&;
 using R = const RunResult&;
-
-std::string diverged_text(R r) { return r.diverged ? "DIVERGED: " + r.failure : ""; }
 
 std::string number_text(double v) {
   char b[32];
@@ -97,17 +96,26 @@ std::string summary_header(int name_width) {
 }
 
 std::string summary_row(const Scenario& s, const RunResult& r, int name_width) {
+  return summary_row(run_metrics(s, r), name_width);
+}
+
+std::string summary_row(const std::vector<std::pair<std::string, MetricValue>>& metrics, int name_width) {
+  auto value = [&metrics](const std::string& key) -> const MetricValue& {
+    for (const auto& [k, v] : metrics) {
+      if (k == key) return v;
+    }
+    throw std::out_of_range("no metric '" + key + "'");
+  };
   char cell[256];
-  std::snprintf(cell, sizeof(cell), "%-*s", name_width, r.spec.name.c_str());
+  std::snprintf(cell, sizeof(cell), "%-*s", name_width, std::get<std::string>(value("name")).c_str());
   std::string line = cell;
   for (const Metric& m : run_metric_table()) {
     if (!m.column) continue;
-    std::snprintf(cell, sizeof(cell), " ");
-    line += cell;
-    std::snprintf(cell, sizeof(cell), m.format, m.scale * std::get<double>(m.value(s, r)));
-    line += cell;
+    std::snprintf(cell, sizeof(cell), m.format, m.scale * std::get<double>(value(m.key)));
+    line += " " + std::string(cell);
   }
-  return line + (r.diverged ? " " + diverged_text(r) : "");
+  if (std::get<bool>(value("diverged"))) line += " DIVERGED: " + std::get<std::string>(value("failure"));
+  return line;
 }
 
 }  // namespace reldyn::sim

@@ -1,16 +1,15 @@
 #include "reldyn/sim/sweep.hpp"
 
 #include <tinyxml2.h>
-#include <unistd.h>
 
 #include <algorithm>
 #include <cmath>
 #include <set>
 #include <cstdio>
 #include <filesystem>
-#include <fstream>
 #include <sstream>
 
+#include "durable_file.hpp"
 #include "reldyn/core/error.hpp"
 #include "strict_yaml.hpp"
 
@@ -25,16 +24,6 @@ std::string number_text(double v) {
   o.precision(17);
   o << v;
   return o.str();
-}
-
-// `text` into `path` through a temporary file in the same folder and a rename.
-void write_atomically(const fs::path& path, const std::string& text) {
-  const fs::path temporary = path.string() + ".tmp" + std::to_string(::getpid());
-  std::ofstream out(temporary);
-  out << text;
-  out.close();
-  if (!out) throw Error("cannot write '" + path.string() + "'");
-  fs::rename(temporary, path);
 }
 
 // A copy of `urdf` with every link's mass and inertia scaled by (1 + mass_error) and the COM of
@@ -114,8 +103,8 @@ std::string model_variant(const Scenario& scenario, const SweepSpec& sweep, cons
   const DualArmSetup truth = load_dual_arm_setup(scenario.setup_path);
   fs::create_directories(dir);
   const fs::path urdf_A = fs::absolute(dir / "arm_A.urdf"), urdf_B = fs::absolute(dir / "arm_B.urdf");
-  write_atomically(urdf_A, perturbed_urdf(truth.arm_A.urdf, mass_error, {}, Vector3::Zero()));
-  write_atomically(urdf_B, perturbed_urdf(truth.arm_B.urdf, mass_error, scenario.sensor.tool_links,
+  write_atomically(urdf_A.string(), perturbed_urdf(truth.arm_A.urdf, mass_error, {}, Vector3::Zero()));
+  write_atomically(urdf_B.string(), perturbed_urdf(truth.arm_B.urdf, mass_error, scenario.sensor.tool_links,
                                           com_error * sweep.tool_com_axis));
   std::ostringstream out;
   out << "# The controller's model in reldyn sweep " << sweep.path << ": link masses x" << 1.0 + mass_error
@@ -123,7 +112,7 @@ std::string model_variant(const Scenario& scenario, const SweepSpec& sweep, cons
       << "world: {gravity: [" << number_text(truth.gravity_world.x()) << ", " << number_text(truth.gravity_world.y())
       << ", " << number_text(truth.gravity_world.z()) << "]}\narms:\n  A: " << arm_yaml(truth.arm_A, urdf_A.string())
       << "\n  B: " << arm_yaml(truth.arm_B, urdf_B.string()) << "\n";
-  write_atomically(setup, out.str());
+  write_atomically(setup.string(), out.str());
   return setup.string();
 }
 
@@ -155,29 +144,33 @@ const std::vector<SweepGridKey>& sweep_grid_keys() {
   using R = RunSpec&;
   static const std::vector<SweepGridKey> keys = {
       {"link_mass_error", "relative error of every link's mass and inertia in the controller's model", -1.0, true, false,
-       0.0, "mass%+.0f%%", 100.0, nullptr},
+       0.0, "mass%+.0f%%", 100.0, nullptr, "link mass and inertia error (relative)"},
       {"tool_com_error_m", "error of the tool's COM along tool_com_axis in the controller's model (m)", -0.5, false, false,
-       0.0, "com%+.1fcm", 100.0, nullptr},
+       0.0, "com%+.1fcm", 100.0, nullptr, "tool COM error (m)"},
       {"ft_noise_N", "σ of the F/T force noise per axis and cycle (N)", 0.0, false, false, 0.0, "noise%.1fN", 1.0,
-       [](double v, S s, R) { s.sensor.noise_N = v; }},
+       [](double v, S s, R) { s.sensor.noise_N = v; }, "F/T force noise σ (N)"},
       {"delay_cycles", "measurement delay of q, q̇ and F/T (control cycles)", 0.0, false, true, 0.0, "delay%.0f", 1.0,
-       [](double v, S s, R) { s.sensor.delay_cycles = static_cast<int>(v); }},
+       [](double v, S s, R) { s.sensor.delay_cycles = static_cast<int>(v); }, "measurement delay (control cycles)"},
       {"rate_hz", "control rate (Hz), dividing the plant rate", 0.0, true, false, 125.0, "%.0fhz", 1.0,
-       [](double v, S, R r) { r.rate_hz = v; }},
+       [](double v, S, R r) { r.rate_hz = v; }, "control rate (Hz)"},
       {"plant_armature_scale", "the plant's rotor inertias × this (drive train)", 0.0, false, false, NAN, "arm%.2g", 1.0,
-       [](double v, S s, R) { s.plant.drive_scale.armature = v; }},
+       [](double v, S s, R) { s.plant.drive_scale.armature = v; }, "plant rotor inertia scale"},
       {"plant_viscous", "the plant's viscous friction on every joint (N·m·s/rad)", 0.0, false, false, NAN, "visc%.2g", 1.0,
-       [](double v, S s, R) { s.plant.viscous = v; }},
+       [](double v, S s, R) { s.plant.viscous = v; }, "plant viscous friction (N·m·s/rad)"},
       {"plant_coulomb", "the plant's Coulomb friction on every joint (N·m)", 0.0, false, false, NAN, "coul%.2g", 1.0,
-       [](double v, S s, R) { s.plant.coulomb = v; }},
+       [](double v, S s, R) { s.plant.coulomb = v; }, "plant Coulomb friction (N·m)"},
       {"plant_krc_stiffness", "the robot controller's joint stiffness (N·m/rad)", 0.0, false, false, NAN, "kj%.0f", 1.0,
-       [](double v, S s, R) { s.plant.robot_controller.stiffness = v; }},
+       [](double v, S s, R) { s.plant.robot_controller.stiffness = v; },
+       "robot controller joint stiffness (N·m/rad)"},
       {"plant_krc_damping", "the robot controller's normalised joint damping", 0.0, false, false, NAN, "dj%.2g", 1.0,
-       [](double v, S s, R) { s.plant.robot_controller.damping = v; }},
+       [](double v, S s, R) { s.plant.robot_controller.damping = v; },
+       "robot controller joint damping (normalised)"},
       {"plant_krc_hold_start", "1: the robot controller's q_cmd is the start pose, 0: the last measured q", 0.0, false,
-       true, NAN, "hold%.0f", 1.0, [](double v, S s, R) { s.plant.robot_controller.command_start = v > 0.5; }},
+       true, NAN, "hold%.0f", 1.0, [](double v, S s, R) { s.plant.robot_controller.command_start = v > 0.5; },
+       "robot controller holds the start pose (0/1)"},
       {"command_latency_cycles", "the robot controller's command latency (control cycles)", 0.0, false, true, NAN,
-       "lat%.0f", 1.0, [](double v, S s, R) { s.plant.robot_controller.latency_cycles = static_cast<int>(v); }},
+       "lat%.0f", 1.0, [](double v, S s, R) { s.plant.robot_controller.latency_cycles = static_cast<int>(v); },
+       "command latency (control cycles)"},
   };
   return keys;
 }

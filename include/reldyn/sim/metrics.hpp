@@ -34,5 +34,7 @@ std::vector<std::pair<std::string, MetricValue>> run_metrics(const Scenario& sce
 /// The printed summary: a header line and one line per run (name first, divergence last).
 std::string summary_header(int name_width);
 std::string summary_row(const Scenario& scenario, const RunResult& result, int name_width);
+/// The same row from a run's metrics as run_metrics() lists them (e.g. read back from a record).
+std::string summary_row(const std::vector<std::pair<std::string, MetricValue>>& metrics, int name_width);
 
 }  // namespace reldyn::sim

@@ -54,6 +54,7 @@ struct SweepGridKey {
   const char* label;     ///< printf format of the value in case names
   double label_scale;
   void (*apply)(double value, Scenario& scenario, RunSpec& run);  ///< null: the controller's model (see below)
+  const char* axis;      ///< short, with its unit: a plot's axis label
 };
 
 /// Every grid key, in case-name order.
