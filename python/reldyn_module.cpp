@@ -1,4 +1,5 @@
-// The Python module `reldyn`: the dual arm from a setup file, its modular terms and the eq. (6)
+// The extension module reldyn._reldyn, which the package `reldyn` re-exports whole
+// (python/reldyn/__init__.py): the dual arm from a setup file, its modular terms and the eq. (6)
 // torque, as numpy arrays. It mirrors `reldyn terms` (docs/cli.md): the same keys, the same
 // defaults, and reldyn.Error with the very message the CLI prints after "reldyn: error: ".
 #include <pybind11/eigen.h>
@@ -250,7 +251,7 @@ DualArm& dual_arm_of(py::handle dual_arm) { return dual_arm.cast<PyDualArm&>().d
 
 }  // namespace reldyn::python
 
-PYBIND11_MODULE(reldyn, m) {
+PYBIND11_MODULE(_reldyn, m) {
   using namespace reldyn;
   using namespace reldyn::python;
 
@@ -271,6 +272,10 @@ stand-alone arms' own models. Arrays are numpy float64, SI units, twists and wre
     c.reset(q); tau = c.step(q, dq, position=p_d, rotation=R_d)
 
     metrics, log = reldyn.run_scenario("scenarios/chain_cleaning.yaml")   # MuJoCo plant
+
+    s = reldyn.Sweep("scenarios/robustness.yaml")   # a sweep's cases, each run in a child process
+    record = s.run_case(0, "out/models")            # its sweep.json entry
+    # python3 -m reldyn.sweep FILE --out DIR --scheduler tcp://HOST:8786: on a Dask cluster
 
 Bad input raises reldyn.Error (a ValueError) with the message `reldyn terms` prints after
 "reldyn: error: "; vectors are named by their CLI option (--q, --dq, --u).)doc";
@@ -406,4 +411,5 @@ equals terms(q, dq, u, singularity=..., min_eigenvalue=...).tau.)doc")
 
   bind_control(m);
   bind_sim(m);
+  bind_sweep(m);
 }
