@@ -13,6 +13,7 @@ packages=(
   libgtest-dev libbenchmark-dev
   pybind11-dev python3-dev python3-numpy python3-matplotlib python3-pytest python3-pykdl python3-yaml
   libopencv-dev
+  python3-distributed
   doxygen
 )
 

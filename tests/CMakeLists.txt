@@ -26,18 +26,28 @@ reldyn_add_test(test_fast_arm SOURCES test_fast_arm.cpp LIBS reldyn_fast reldyn_
 reldyn_add_test(test_no_allocation SOURCES test_no_allocation.cpp
   LIBS reldyn_bench reldyn_allocation_counter)
 
-# The CLI's contract and error handling, checked from outside with Debian's Python.
+# The CLI's contract and error handling, checked from outside with Debian's Python; sweeps at
+# scale (parallel cases, kill and resume, failing cases, heat maps) as a test of their own.
 add_test(NAME cli COMMAND /usr/bin/python3 -m pytest -q ${CMAKE_CURRENT_SOURCE_DIR}/cli
+  --ignore=${CMAKE_CURRENT_SOURCE_DIR}/cli/test_sweep_jobs.py
   WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
-set_tests_properties(cli PROPERTIES ENVIRONMENT "RELDYN_CLI=$<TARGET_FILE:reldyn_cli>")
+add_test(NAME cli_sweeps COMMAND /usr/bin/python3 -m pytest -q ${CMAKE_CURRENT_SOURCE_DIR}/cli/test_sweep_jobs.py
+  WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
+set_tests_properties(cli cli_sweeps PROPERTIES ENVIRONMENT "RELDYN_CLI=$<TARGET_FILE:reldyn_cli>")
+set_tests_properties(cli_sweeps PROPERTIES TIMEOUT 300)
 reldyn_add_test(test_controller SOURCES test_controller.cpp LIBS reldyn_control reldyn_backends)
 
-# The Python module against the CLI, from Debian's Python.
+# The Python package against the CLI, from Debian's Python; sweeps on a local Dask cluster
+# (2 worker processes on 127.0.0.1) as a test of their own.
 if(RELDYN_BUILD_PYTHON)
   add_test(NAME python COMMAND /usr/bin/python3 -m pytest -q ${CMAKE_CURRENT_SOURCE_DIR}/python
+    --ignore=${CMAKE_CURRENT_SOURCE_DIR}/python/test_sweep_dask.py
     WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
-  set_tests_properties(python PROPERTIES
+  add_test(NAME python_sweeps COMMAND /usr/bin/python3 -m pytest -q ${CMAKE_CURRENT_SOURCE_DIR}/python/test_sweep_dask.py
+    WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
+  set_tests_properties(python python_sweeps PROPERTIES
     ENVIRONMENT "PYTHONPATH=${CMAKE_BINARY_DIR}/python;RELDYN_CLI=$<TARGET_FILE:reldyn_cli>")
+  set_tests_properties(python_sweeps PROPERTIES TIMEOUT 300)
 endif()
 
 # cmake --install into a temporary prefix, then examples/ built against it as an outside project.

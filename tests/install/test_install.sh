@@ -17,8 +17,11 @@ cd "$source"  # the examples' setup paths are relative to the repository root
 "$work/examples/terms_and_torques" models/dual_lwr4.yaml > /dev/null
 "$work/examples/terms_and_torques" models/lwr4_ur5.yaml | grep -q "7 + 6 joints"
 
-module=$(find "$prefix" -name 'reldyn*.so' -path '*-packages*' | head -n 1)
-if [ -n "$module" ]; then
-  PYTHONPATH=$(dirname "$module") /usr/bin/python3 examples/python/terms_and_torques.py models/lwr4_ur5.yaml > /dev/null
+package=$(find "$prefix" -type d -name reldyn -path '*-packages*' | head -n 1)
+if [ -n "$package" ]; then
+  export PYTHONPATH=$(dirname "$package")
+  /usr/bin/python3 examples/python/terms_and_torques.py models/lwr4_ur5.yaml > /dev/null
+  /usr/bin/python3 -c "import reldyn, reldyn.sweep; assert reldyn.Sweep('scenarios/robustness.yaml').cases"
+  /usr/bin/python3 -m reldyn.sweep --help | grep -q -- --scheduler
 fi
 echo "install_and_examples: ok ($prefix)"
