@@ -19,6 +19,7 @@
 #include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <mutex>
 #include <sstream>
 
 #include "durable_file.hpp"
@@ -141,20 +142,26 @@ std::optional<std::string> run_case_in_child(const SweepJob& job, std::size_t in
                                              double timeout_s, const std::atomic<bool>* cancel) {
   if (index >= job.cases.size()) throw Error("no case " + std::to_string(index) + " in " + job.spec.path);
   int fds[2];
-  if (::pipe2(fds, O_CLOEXEC) != 0) return failed_case_record(job, index, std::string("pipe: ") + std::strerror(errno));
-  const pid_t parent = ::getpid();
-  const pid_t pid = ::fork();
-  if (pid < 0) {
+  pid_t pid = -1;
+  {
+    // One pipe and fork at a time: a case's child forked by another thread in between would hold
+    // this pipe's write end open, and this case would not see its own child's end.
+    static std::mutex forking;
+    std::lock_guard<std::mutex> lock(forking);
+    if (::pipe2(fds, O_CLOEXEC) != 0) return failed_case_record(job, index, std::string("pipe: ") + std::strerror(errno));
+    const pid_t parent = ::getpid();
+    pid = ::fork();
+    if (pid == 0) {
+      ::close(fds[0]);
+      run_child(job, index, models_dir, fds[1], parent);
+    }
     const int error = errno;
-    ::close(fds[0]);
     ::close(fds[1]);
-    return failed_case_record(job, index, std::string("fork: ") + std::strerror(error));
+    if (pid < 0) {
+      ::close(fds[0]);
+      return failed_case_record(job, index, std::string("fork: ") + std::strerror(error));
+    }
   }
-  if (pid == 0) {
-    ::close(fds[0]);
-    run_child(job, index, models_dir, fds[1], parent);
-  }
-  ::close(fds[1]);
   const auto deadline = std::chrono::steady_clock::now() + std::chrono::duration<double>(timeout_s);
   std::string record;
   bool timed_out = false, cancelled = false;
