@@ -30,8 +30,8 @@ def worker_hash(path, duration):
     """On a worker: the sweep's hash as this worker reads its files, or why it cannot."""
     try:
         return _sweep(path, duration).hash
-    except reldyn.Error as e:
-        return "error on %s: %s" % (socket.gethostname(), e)
+    except Exception as e:  # reldyn.Error for missing files; anything else for another build
+        return "error on %s: %s" % (socket.gethostname(), e if isinstance(e, reldyn.Error) else repr(e))
 
 
 def run_case(path, duration, sweep_hash, index, timeout):
@@ -68,7 +68,11 @@ def run_on_cluster(client, sweep, results, args):
     cancelled or interrupted on the cluster (not recorded: a rerun runs them)."""
     from distributed import as_completed
     from distributed.utils import CancelledError
-    for worker, answer in client.run(worker_hash, sweep.path, args.duration).items():
+    try:
+        answers = client.run(worker_hash, sweep.path, args.duration)
+    except Exception as e:  # e.g. a worker without reldyn on its PYTHONPATH
+        fail("a worker cannot run reldyn.sweep (is the same reldyn on its PYTHONPATH?): %r" % e)
+    for worker, answer in answers.items():
         if answer != sweep.hash:
             fail("worker %s cannot run this sweep: %s" % (worker, answer if answer.startswith("error")
                  else "its copy of the sweep or scenario file differs from the client's"))
