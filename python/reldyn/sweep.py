@@ -130,6 +130,7 @@ def main(argv=None):
             fail("%d cases were cancelled or interrupted on the cluster; rerun the same command to run them"
                  % cancelled)
     print(results.finish(), flush=True)
+    print("plots:   scripts/plot_sweep.py %s (in reldyn's source tree)" % args.out)
 
 
 if __name__ == "__main__":

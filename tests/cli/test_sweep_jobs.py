@@ -136,20 +136,21 @@ def test_an_interrupted_sweep_resumes_to_the_same_result(tmp_path, reference, ta
 
 def test_crashing_and_hanging_cases_are_recorded_as_failed(tmp_path, reference):
     file, out = sweep_file(tmp_path), tmp_path / "out"
-    r = sweep(file, "--out", out, "--jobs", 2, "--case-timeout", 3, "--no-plots",
+    # a case takes ~0.6 s alone; the limit leaves room for a loaded machine
+    r = sweep(file, "--out", out, "--jobs", 2, "--case-timeout", 10, "--no-plots",
               env={"RELDYN_SWEEP_TEST_FAULTS": "1=abort,2=hang,5=throw"})
     assert r.returncode == 0, r.stderr
     result = json.loads((out / "sweep.json").read_text())
-    assert result["cases_failed"] == 3
+    assert result["cases_failed"] == 3, [c.get("error") for c in result["cases"]]
     want = {c["index"]: c for c in json.loads((reference / "sweep.json").read_text())["cases"]}
-    errors = {1: "crashed: signal 6 (Aborted)", 2: "timed out after 3 s", 5: "test fault of case 5"}
+    errors = {1: "crashed: signal 6 (Aborted)", 2: "timed out after 10 s", 5: "test fault of case 5"}
     for c in result["cases"]:
         if c["index"] in errors:
             assert c["failed"] and not c["meets_target"] and errors[c["index"]] in c["error"], c
             assert c["name"] == want[c["index"]]["name"] and "force_rms_error_N" not in c
         else:
             assert without_wall_clock(c) == without_wall_clock(want[c["index"]])
-    assert r.stdout.count("  failed: ") == 3 and "timed out after 3 s" in r.stdout
+    assert r.stdout.count("  failed: ") == 3 and "timed out after 10 s" in r.stdout
 
     r = sweep(file, "--out", out, "--jobs", 2, "--no-plots")  # a rerun keeps them
     assert r.returncode == 0 and "8 of 8 cases already recorded" in r.stdout and "3 failed" in r.stdout

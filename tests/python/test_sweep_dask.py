@@ -113,14 +113,14 @@ def test_dask_records_crashing_and_hanging_cases(tmp_path, reference, cluster):
     _, client = cluster
     client.run(os.putenv, "RELDYN_SWEEP_TEST_FAULTS", "0=abort,3=hang")  # the C environment the cases see
     try:
-        r = dask_sweep(file, tmp_path / "out", cluster[0], "--case-timeout", 3)
+        r = dask_sweep(file, tmp_path / "out", cluster[0], "--case-timeout", 10)  # room for a loaded machine
     finally:
         client.run(os.unsetenv, "RELDYN_SWEEP_TEST_FAULTS")
     assert r.returncode == 0, r.stderr
     got = {c["index"]: c for c in cases_of(tmp_path / "out")}
     assert got[0]["failed"] and got[0]["error"] == "crashed: signal 6 (Aborted)"
-    assert got[3]["failed"] and got[3]["error"].startswith("timed out after 3 s")
-    assert "2 failed" in r.stdout
+    assert got[3]["failed"] and got[3]["error"].startswith("timed out after 10 s")
+    assert "2 failed" in r.stdout, [c.get("error") for c in got.values()]
     r = dask_sweep(file, tmp_path / "out", cluster[0], "--retry-failed")
     assert r.returncode == 0, r.stderr
     assert cases_of(tmp_path / "out") == cases_of(out)
