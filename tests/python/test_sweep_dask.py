@@ -56,11 +56,22 @@ def reference(tmp_path_factory):
 
 
 @pytest.fixture(scope="module")
-def cluster():
+def cluster(tmp_path_factory):
+    """A scheduler and 2 worker processes on 127.0.0.1; the workers' temporary folder (where the
+    cases write the controller's models) is a test folder."""
     distributed = pytest.importorskip("distributed")
-    with distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True, host="127.0.0.1",
-                                  dashboard_address=None) as c, distributed.Client(c) as client:
-        yield c.scheduler_address, client
+    workers_tmp = tmp_path_factory.mktemp("workers")
+    saved = os.environ.get("TMPDIR")
+    os.environ["TMPDIR"] = str(workers_tmp)  # inherited by the worker processes
+    try:
+        with distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True, host="127.0.0.1",
+                                      dashboard_address=None) as c, distributed.Client(c) as client:
+            yield c.scheduler_address, client, workers_tmp
+    finally:
+        if saved is None:
+            del os.environ["TMPDIR"]
+        else:
+            os.environ["TMPDIR"] = saved
 
 
 def dask_sweep(file, out, scheduler, *args):
@@ -92,6 +103,8 @@ def test_dask_sweep_equals_the_jobs_run(tmp_path, reference, cluster):
     assert r.returncode == 0, r.stderr
     assert "8 of 8 cases to run on tcp://127.0.0.1:" in r.stdout and "0 failed" in r.stdout
     assert cases_of(tmp_path / "out") == cases_of(out)
+    sweep_hash = json.loads((out / "sweep.json").read_text())["sweep_hash"]
+    assert len(list((cluster[2] / f"reldyn-sweep-{sweep_hash}" / "models").glob("*/setup.yaml"))) == 2
 
 
 def test_dask_resumes_a_folder_the_cli_left(tmp_path, reference, cluster):
@@ -110,7 +123,7 @@ def test_dask_resumes_a_folder_the_cli_left(tmp_path, reference, cluster):
 
 def test_dask_records_crashing_and_hanging_cases(tmp_path, reference, cluster):
     file, out = reference
-    _, client = cluster
+    client = cluster[1]
     client.run(os.putenv, "RELDYN_SWEEP_TEST_FAULTS", "0=abort,3=hang")  # the C environment the cases see
     try:
         r = dask_sweep(file, tmp_path / "out", cluster[0], "--case-timeout", 10)  # room for a loaded machine
