@@ -74,7 +74,7 @@ int default_jobs() {
   cpu_set_t cpus;
   const int cores = sched_getaffinity(0, sizeof cpus, &cpus) == 0 ? CPU_COUNT(&cpus)
                                                                    : static_cast<int>(std::thread::hardware_concurrency());
-  const int by_memory = static_cast<int>(available_memory_bytes() / kCaseMemoryBytes);
+  const int by_memory = static_cast<int>(std::min(available_memory_bytes() / kCaseMemoryBytes, 1e6));
   return std::max(1, std::min(std::max(cores, 1), by_memory));
 }
 
