@@ -32,9 +32,10 @@ grid:
     return path
 
 
-def sweep(*args, env=None, timeout=120):
-    return subprocess.run([CLI, "sweep", *map(str, args)], cwd=ROOT, capture_output=True, text=True, timeout=timeout,
-                          env={**os.environ, **(env or {})})
+def sweep(*args, env=None, cores=None):
+    """`reldyn sweep ARGS`, on the given set of cores if any."""
+    return subprocess.run([CLI, "sweep", *map(str, args)], cwd=ROOT, capture_output=True, text=True, timeout=120,
+                          env={**os.environ, **(env or {})}, preexec_fn=cores and (lambda: os.sched_setaffinity(0, cores)))
 
 
 def without_wall_clock(case):
@@ -167,14 +168,15 @@ def test_a_folder_of_another_sweep_is_refused(tmp_path, reference):
     assert r.stderr.startswith("reldyn: error: ") and "holds results of another sweep" in r.stderr, r.stderr
     assert len(r.stderr.strip().splitlines()) == 1
 
-    # a record cut short by a kill in mid-write is dropped, and the case runs again
+    # a record cut short by a kill in mid-write is dropped, and the case runs again; without
+    # --jobs, as many at a time as the sweep may use cores
     out = tmp_path / "out"
     out.mkdir()
     lines = (reference / "cases.jsonl").read_text().splitlines(keepends=True)
     (out / "cases.jsonl").write_text("".join(lines[:4]) + lines[4][:50])
-    r = sweep(file, "--out", out, "--jobs", 2, "--no-plots")
+    r = sweep(file, "--out", out, "--no-plots", cores={0})
     assert r.returncode == 0, r.stderr
-    assert "3 of 8 cases already recorded" in r.stdout
+    assert "3 of 8 cases already recorded" in r.stdout and "5 of 8 cases to run, 1 at a time" in r.stdout
     assert_same_sweep(out, reference)
 
     (out / "cases.jsonl").write_text(lines[0] + "not json\n")
