@@ -144,5 +144,9 @@ def test_unreachable_scheduler_is_one_error_line(tmp_path, reference):
     assert r.returncode == 2
     assert r.stderr.strip().splitlines() == [r.stderr.strip()]
     assert r.stderr.startswith("reldyn.sweep: error: cannot reach the Dask scheduler at tcp://127.0.0.1:1"), r.stderr
+    distributed = pytest.importorskip("distributed")
+    with distributed.LocalCluster(n_workers=0, host="127.0.0.1", dashboard_address=None) as empty:
+        r = dask_sweep(reference[0], tmp_path / "out", empty.scheduler_address, "--connect-timeout", 2)
+    assert r.returncode == 2 and "has no workers (waited 2 s)" in r.stderr, r.stderr
     r = dask_sweep(ROOT / "missing.yaml", tmp_path / "out", "tcp://127.0.0.1:1")
     assert r.returncode == 2 and "cannot open sweep file" in r.stderr, r.stderr
