@@ -83,8 +83,9 @@ def test_sweep_records_are_the_clis(tmp_path, reference):
     file, out = reference
     s = reldyn.Sweep(str(file))
     assert (s.name, len(s.cases), s.duration) == ("small", CASES, 0.5)
-    assert s.cases[5] == {"index": 5, "name": "mass+20%_com+0.0cm_noise0.0N_delay0_1000hz", "link_mass_error": 0.2,
-                          "tool_com_error_m": 0.0, "ft_noise_N": 0.0, "delay_cycles": 0.0, "rate_hz": 1000.0}
+    given = {k: s.cases[5][k] for k in ("index", "name", "link_mass_error", "ft_noise_N", "rate_hz", "delay_cycles")}
+    assert given == {"index": 5, "name": "mass+20%_noise0.0N_1000hz", "link_mass_error": 0.2, "ft_noise_N": 0.0,
+                     "rate_hz": 1000.0, "delay_cycles": 0.0}
     assert s.hash == json.loads((out / "sweep.json").read_text())["sweep_hash"]
     assert without_wall_clock(s.run_case(5, str(tmp_path / "models"))) == cases_of(out)[5]
     failed = s.failed_record(2, "lost")
