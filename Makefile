@@ -4,7 +4,7 @@ BUILD ?= build
 JOBS ?= $(shell nproc)
 CMAKE_FLAGS ?= -DCMAKE_BUILD_TYPE=Release
 
-.PHONY: all deps configure build test run clean
+.PHONY: all deps configure build test run sweeps clean
 
 all: build
 
@@ -26,6 +26,16 @@ SCENARIOS = chain_cleaning cabinet_doors chain_cleaning_lwr4_ur5
 run: build
 	@for s in $(SCENARIOS); do $(BUILD)/bin/reldyn sim scenarios/$$s.yaml --out results/$$s || exit 1; done
 	@echo "plots and renders: results/<scenario>/plots/, results/<scenario>/render/"
+
+# The evidence behind docs/drive-train.md and docs/paper-reexamined.md: the drive-train robustness
+# grids of our configuration and the paper configuration's stability maps (about 1,100 cases; an
+# interrupted `make sweeps` resumes where it stopped). Heat maps in results/sweeps/<sweep>/plots/.
+SWEEPS = robustness drive_robustness_chain_cleaning drive_robustness_cabinet_doors \
+	paper_map_chain_cleaning paper_map_cabinet_doors paper_map_cabinet_doors_identity_wrench \
+	paper_exact_map_chain_cleaning paper_exact_map_cabinet_doors paper_exact_map_cabinet_doors_identity_wrench
+sweeps: build
+	@for s in $(SWEEPS); do $(BUILD)/bin/reldyn sweep scenarios/$$s.yaml --out results/sweeps/$$s --jobs $(JOBS) || exit 1; done
+	/usr/bin/python3 scripts/paper_search.py results/sweeps
 
 clean:
 	rm -rf $(BUILD)

@@ -1,8 +1,9 @@
-// Percentiles of durations on the real-time path: a fixed log-linear histogram (HdrHistogram's
-// layout). Values below 2^(kSubBucketBits + 1) ns are exact; above, each power of two is split
-// into 2^kSubBucketBits buckets, so a reported percentile is never below the true sample value
-// and at most 2^-kSubBucketBits (0.78 %) above it. add() is a few integer operations on
-// preallocated storage: no allocation, no lock.
+/// @file
+/// Percentiles of durations on the real-time path: a fixed log-linear histogram (HdrHistogram's
+/// layout). Values below 2^(kSubBucketBits + 1) ns are exact; above, each power of two is split
+/// into 2^kSubBucketBits buckets, so a reported percentile is never below the true sample value
+/// and at most 2^-kSubBucketBits (0.78 %) above it. add() is a few integer operations on
+/// preallocated storage: no allocation, no lock.
 #pragma once
 
 #include <array>
@@ -12,16 +13,16 @@
 namespace reldyn::robot {
 
 struct LatencySummary {
-  std::int64_t p50 = 0, p99 = 0, p999 = 0, max = 0;  // ns
+  std::int64_t p50 = 0, p99 = 0, p999 = 0, max = 0;  ///< ns
 };
 
 class LatencyHistogram {
  public:
   static constexpr int kSubBucketBits = 7;
-  static constexpr int kRangeBits = 40;  // up to 2^40 ns ≈ 18 min; longer samples share the last bucket
+  static constexpr int kRangeBits = 40;  ///< up to 2^40 ns ≈ 18 min; longer samples share the last bucket
   static constexpr std::size_t kBucketCount = std::size_t{kRangeBits - kSubBucketBits + 1} << kSubBucketBits;
 
-  // A negative duration (clocks of two hosts, a bug) is recorded as 0 and counted in negatives().
+  /// A negative duration (clocks of two hosts, a bug) is recorded as 0 and counted in negatives().
   void add(std::int64_t ns);
   void clear();
 
@@ -31,8 +32,8 @@ class LatencyHistogram {
   std::int64_t max() const { return max_; }
   double mean() const { return count_ ? static_cast<double>(sum_) / static_cast<double>(count_) : 0.0; }
 
-  // Nearest-rank percentile, p in (0, 1]: the sample of rank ceil(p·count) in sorted order, to
-  // within the bucket resolution (the bucket's upper edge, capped at max()). 0 when empty.
+  /// Nearest-rank percentile, p in (0, 1]: the sample of rank ceil(p·count) in sorted order, to
+  /// within the bucket resolution (the bucket's upper edge, capped at max()). 0 when empty.
   std::int64_t percentile(double p) const;
   LatencySummary summary() const;
 

@@ -1,6 +1,7 @@
-// The thread that drains a SpscRing into a CSV file, off the real-time path: the loop pushes
-// records, this thread formats and writes them. It polls (sleeps while the ring is empty) so the
-// producer never has to wake it: no lock, no syscall on the producer's side.
+/// @file
+/// The thread that drains a SpscRing into a CSV file, off the real-time path: the loop pushes
+/// records, this thread formats and writes them. It polls (sleeps while the ring is empty) so the
+/// producer never has to wake it: no lock, no syscall on the producer's side.
 #pragma once
 
 #include <atomic>
@@ -19,11 +20,11 @@ namespace reldyn::robot {
 template <class T>
 class LogWriter {
  public:
-  // Writes one CSV row (with its newline) for a record.
+  /// Writes one CSV row (with its newline) for a record.
   using RowWriter = void (*)(std::FILE* file, const T& record);
 
-  // Opens `path` (truncating it), writes `header_line` (without newline) and starts the thread.
-  // Throws reldyn::Error when the file cannot be opened.
+  /// Opens `path` (truncating it), writes `header_line` (without newline) and starts the thread.
+  /// Throws reldyn::Error when the file cannot be opened.
   LogWriter(SpscRing<T>& ring, const std::string& path, const std::string& header_line, RowWriter write_row,
             std::chrono::milliseconds idle_sleep = std::chrono::milliseconds(2))
       : ring_(ring), write_row_(write_row), idle_sleep_(idle_sleep), file_(std::fopen(path.c_str(), "w")) {
@@ -36,20 +37,20 @@ class LogWriter {
   LogWriter(const LogWriter&) = delete;
   LogWriter& operator=(const LogWriter&) = delete;
 
-  // Writes what is left in the ring, closes the file and joins the thread. Idempotent. Call it
-  // after the producer has stopped pushing, or later records may be left in the ring.
+  /// Writes what is left in the ring, closes the file and joins the thread. Idempotent. Call it
+  /// after the producer has stopped pushing, or later records may be left in the ring.
   void stop() {
     if (!file_) return;
     stopping_.store(true, std::memory_order_release);
     thread_.join();
     drain();
     const bool write_error = std::ferror(file_) != 0;
-    const bool close_error = std::fclose(file_) != 0;  // flushes the last rows
+    const bool close_error = std::fclose(file_) != 0;  ///< flushes the last rows
     failed_ = write_error || close_error;
     file_ = nullptr;
   }
 
-  // Rows written so far, and whether any write failed (disk full, ...). Read after stop().
+  /// Rows written so far, and whether any write failed (disk full, ...). Read after stop().
   std::uint64_t rows() const { return rows_.load(std::memory_order_relaxed); }
   bool failed() const { return failed_; }
 
@@ -59,7 +60,7 @@ class LogWriter {
       if (!drain()) std::this_thread::sleep_for(idle_sleep_);
     }
   }
-  // Writes every record in the ring; true when there was any.
+  /// Writes every record in the ring; true when there was any.
   bool drain() {
     T record;
     bool any = false;

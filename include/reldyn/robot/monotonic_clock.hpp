@@ -1,5 +1,6 @@
-// The one clock of the robot interface: CLOCK_MONOTONIC in nanoseconds (never steps with NTP or
-// date changes; shared by every thread, so ages and latencies compare across threads).
+/// @file
+/// The one clock of the robot interface: CLOCK_MONOTONIC in nanoseconds (never steps with NTP or
+/// date changes; shared by every thread, so ages and latencies compare across threads).
 #pragma once
 
 #include <time.h>
