@@ -74,3 +74,9 @@ reldyn_add_test(test_vision SOURCES test_vision.cpp LIBS reldyn_vision)
 reldyn_add_test(test_rgbd_camera SOURCES test_rgbd_sensor.cpp test_rgbd_camera.cpp
   LIBS reldyn_sim reldyn_vision mujoco::mujoco)
 target_include_directories(test_rgbd_camera PRIVATE ${PROJECT_SOURCE_DIR}/src/sim)
+
+# The task sequence of Experiment 1 from the stand (issue #15) without a simulator: its parts and
+# the sequencer on a robot that tracks its targets perfectly, no heap allocation in its step.
+reldyn_add_test(test_task_sequencer SOURCES test_task_sequencer.cpp
+  LIBS reldyn_control reldyn_backends reldyn_allocation_counter)
+target_include_directories(test_task_sequencer PRIVATE ${PROJECT_SOURCE_DIR}/bench)

@@ -314,21 +314,40 @@ HybridController::HybridController(DualArm dual_arm, const HybridControllerConfi
       data_(model_),
       terms_A_(dual_arm_.arm_A().dof()),
       terms_B_(dual_arm_.arm_B().dof()),
+      payload_(config.payload_A),
       has_payload_(config.payload_A.mass > 0.0 || !config.payload_A.inertia.isZero(0.0)) {}
 
 void HybridController::reset(const Eigen::Ref<const VectorX>& q) { reset_controller(model_, q, data_); }
 
+void HybridController::set_payload(const TipLoad& payload) {
+  check_tip_load(payload);
+  payload_ = payload;
+  has_payload_ = payload.mass > 0.0 || !payload.inertia.isZero(0.0);
+}
+
+void HybridController::set_posture(const Eigen::Ref<const VectorX>& q) {
+  if (q.size() != dof()) throw Error("controller posture: q has the wrong size");
+  data_.posture = q;
+}
+
 const VectorX& HybridController::step(const Eigen::Ref<const VectorX>& q, const Eigen::Ref<const VectorX>& dq,
                                       const FtReading& raw_ft, const RelativeTarget& target,
                                       const AbsoluteTarget* absolute) {
+  return step(model_, q, dq, raw_ft, target, absolute);
+}
+
+const VectorX& HybridController::step(const HybridControllerModel& law, const Eigen::Ref<const VectorX>& q,
+                                      const Eigen::Ref<const VectorX>& dq, const FtReading& raw_ft,
+                                      const RelativeTarget& target, const AbsoluteTarget* absolute) {
   const int nA = dual_arm_.arm_A().dof();
   const int nB = dual_arm_.arm_B().dof();
   if (q.size() != nA + nB || dq.size() != nA + nB) throw Error("controller step: q/dq have the wrong size");
+  if (law.relative().dof_A() != nA || law.relative().dof_B() != nB) throw Error("controller step: the law is for another dual arm");
   // A non-finite encoder reading keeps the last finite terms (the law then holds gravity).
   if (q.allFinite() && dq.allFinite()) {
     dual_arm_.arm_A().compute(q.head(nA), dq.head(nA), terms_A_);
     dual_arm_.arm_B().compute(q.tail(nB), dq.tail(nB), terms_B_);
-    if (has_payload_) attach_tip_load(model_.config().payload_A, dual_arm_.arm_A().gravity(), dq.head(nA), terms_A_);
+    if (has_payload_) attach_tip_load(payload_, dual_arm_.arm_A().gravity(), dq.head(nA), terms_A_);
     const VectorX& armature = model_.config().joint_armature;
     if (armature.size() == nA + nB) {
       terms_A_.inertia.diagonal() += armature.head(nA);
@@ -337,7 +356,7 @@ const VectorX& HybridController::step(const Eigen::Ref<const VectorX>& q, const 
   }
   const Matrix3 sensor_in_B_base = terms_B_.tip.rotation * model_.config().sensor_in_tool.rotation;
   process_ft_reading(model_.config(), sensor_in_B_base, dual_arm_.arm_B().gravity(), raw_ft, data_.ft_state, data_.ft);
-  hybrid_control_step(model_, terms_A_, terms_B_, q, dq, data_.ft, target, absolute, data_);
+  hybrid_control_step(law, terms_A_, terms_B_, q, dq, data_.ft, target, absolute, data_);
   return data_.tau;
 }
 

@@ -256,6 +256,19 @@ class HybridController {
   const VectorX& step(const Eigen::Ref<const VectorX>& q, const Eigen::Ref<const VectorX>& dq,
                       const FtReading& raw_ft, const RelativeTarget& target,
                       const AbsoluteTarget* absolute = nullptr);
+  /// The same cycle under another law for this dual arm (another configuration's selection,
+  /// gains and null-space tasks: a task sequence's free-motion law, reldyn/control/task_sequencer.hpp).
+  /// This controller's arm models, payload, drive model, F/T processing and state are used and
+  /// kept, so the laws can take turns without a jump. Throws reldyn::Error for a law of another size.
+  const VectorX& step(const HybridControllerModel& law, const Eigen::Ref<const VectorX>& q,
+                      const Eigen::Ref<const VectorX>& dq, const FtReading& raw_ft, const RelativeTarget& target,
+                      const AbsoluteTarget* absolute = nullptr);
+  /// The reference arm's payload from now on, as a robot's load data changes when its gripper
+  /// takes or releases an object (the configuration's payload_A is the one at construction).
+  /// Throws reldyn::Error for a bad load.
+  void set_payload(const TipLoad& payload);
+  /// The null-space posture task holds q from now on (reset() sets it too).
+  void set_posture(const Eigen::Ref<const VectorX>& q);
 
   const HybridControllerModel& model() const { return model_; }
   const HybridControllerData& data() const { return data_; }
@@ -270,6 +283,7 @@ class HybridController {
   HybridControllerModel model_;
   HybridControllerData data_;
   ArmTerms terms_A_, terms_B_;
+  TipLoad payload_;
   bool has_payload_;
 };
 
