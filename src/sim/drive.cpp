@@ -139,7 +139,7 @@ Drives::Drives(const mjModel* m, std::vector<JointDrive> drives, const std::vect
   k.B = make_arm_model(setup, setup.arm_B, ArmBackend::fast);
   k.terms_A.resize(k.A->dof());
   k.terms_B.resize(k.B->dof());
-  if (o.chain.enabled) k.load_A = o.chain.load();  // the load data the robot is told
+  if (o.chain.enabled && !o.stand.enabled) k.load_A = o.chain.load();  // the load data the robot is told
   k.pending.assign(static_cast<std::size_t>(k.options.latency_cycles) + 1, VectorX::Zero(n));
   k.pending_q.assign(k.pending.size(), VectorX::Zero(n));
   k.q = k.dq = k.q_start = VectorX::Zero(n);
@@ -242,6 +242,10 @@ void Drives::hold(const mjModel* m, mjData* d) {
     }
   }
   mj_forward(m, d);
+}
+
+void Drives::set_load_data(const TipLoad& load_A) {
+  if (krc_) krc_->load_A = load_A;
 }
 
 void Drives::joint_torques(const mjData* d, Eigen::Ref<VectorX> tau) const {

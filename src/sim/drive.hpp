@@ -61,6 +61,8 @@ class Drives {
   // springs into qfrc_applied, the motor torques into ctrl.
   void before_step(mjData* data);
   void joint_torques(const mjData* data, Eigen::Ref<VectorX> tau) const;
+  // The robot controller's load data of arm A from now on (it gripped something).
+  void set_load_data(const TipLoad& load_A);
 
  private:
   struct Krc;

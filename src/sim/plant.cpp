@@ -24,7 +24,12 @@ std::string build_mjcf(const DualArmSetup& setup, const std::vector<JointDrive>&
   set_physics(o, setup.gravity_world, scene);
   add_room(scene);
   add_tool(setup, o, scene);
-  if (o.chain.enabled) add_chain(setup, o, scene);
+  if (o.chain.enabled && o.stand.enabled) {
+    add_chain_on_stand(setup, o, scene);
+    add_rgbd_camera(o.stand.camera, scene);
+  } else if (o.chain.enabled) {
+    add_chain(setup, o, scene);
+  }
   if (o.cabinet.enabled) add_cabinet(setup, o, scene);
   add_drives_and_sensor(drives, scene);
   return to_text(scene);
@@ -78,6 +83,8 @@ Plant::Plant(const DualArmSetup& setup, const PlantOptions& options) : impl_(std
   p.site_ft = required_id(p.model, mjOBJ_SITE, "ft");
   p.sponge_geom = required_id(p.model, mjOBJ_GEOM, "sponge_geom");
   p.handle_equality = mj_name2id(p.model, mjOBJ_EQUALITY, "handle");
+  p.grip_equality = mj_name2id(p.model, mjOBJ_EQUALITY, "grip");
+  p.chain_body = mj_name2id(p.model, mjOBJ_BODY, "chain");
   p.gripper_body = p.model->site_bodyid[p.site_gripper];
   p.door_joint[0] = mj_name2id(p.model, mjOBJ_JOINT, "door_A_hinge");
   p.door_joint[1] = mj_name2id(p.model, mjOBJ_JOINT, "door_B_hinge");
@@ -236,6 +243,36 @@ void Plant::attach_handle() {
     m->eq_data[mjNEQDATA * eq + 3 + i] = local(i);
   }
   mj_forward(m, d);
+}
+
+void Plant::grip_chain(const TipLoad& load_data) {
+  const int eq = impl_->grip_equality;
+  if (eq < 0) throw Error("plant: no chain on a stand to grip");
+  mjModel* m = impl_->model;
+  mjData* d = impl_->data;
+  mj_kinematics(m, d);  // after mj_step the body poses are those before the step
+  // MuJoCo 2.2's weld: body1's point at relpos (eq_data 3-5) meets body2's anchor (0-2), and
+  // body1's orientation times relquat (6-9) meets body2's: the chain's pose in the gripper now.
+  const int gripper = m->eq_obj1id[eq], chain = m->eq_obj2id[eq];
+  mjtNum* w = m->eq_data + mjNEQDATA * eq;
+  mjtNum offset[3], inverse[4];
+  mju_sub3(offset, d->xpos + 3 * chain, d->xpos + 3 * gripper);
+  mju_zero3(w);
+  mju_rotVecMatT(w + 3, offset, d->xmat + 9 * gripper);
+  mju_negQuat(inverse, d->xquat + 4 * gripper);
+  mju_mulQuat(w + 6, inverse, d->xquat + 4 * chain);
+  m->eq_active[eq] = 1;
+  impl_->drives->set_load_data(load_data);
+  mj_forward(m, d);
+}
+
+Pose Plant::chain_pose() const {
+  const int b = impl_->chain_body;
+  if (b < 0 || !impl_->options.stand.enabled) throw Error("plant: no chain on a stand");
+  Pose p;
+  p.position = body_position(b);
+  p.rotation = Eigen::Map<const Eigen::Matrix<mjtNum, 3, 3, Eigen::RowMajor>>(impl_->data->xmat + 9 * b);
+  return p;
 }
 
 double Plant::door_angle(int door) const {

@@ -24,6 +24,7 @@ struct Plant::Impl {
   int sensor_force = -1, sensor_torque = -1;   // sensordata addresses
   int site_gripper = -1, site_tool = -1, site_ft = -1;
   int sponge_geom = -1, handle_equality = -1, gripper_body = -1;
+  int grip_equality = -1, chain_body = -1;  // the chain on its stand
   int door_joint[2] = {-1, -1};
   std::unique_ptr<Drives> drives;
 };

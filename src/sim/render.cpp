@@ -56,6 +56,7 @@ struct Renderer::Impl {
 
   void draw() {
     mjv_updateScene(plant.model, plant.data, &option, nullptr, &camera, mjCAT_ALL, &scene);
+    mjr_setBuffer(mjFB_OFFSCREEN, &context);  // an RGB-D camera may have bound its own buffer
     const mjrRect viewport{0, 0, kWidth, kHeight};
     mjr_render(viewport, &scene, &context);
     char label[64];

@@ -42,6 +42,10 @@ RgbdCamera::RgbdCamera(const mjModel* model, const RgbdCameraOptions& options)
   mjv_defaultOption(&option_);
   mjr_defaultContext(&context_);
   for (mjtByte& group : option_.sitegroup) group = 0;  // sites are markers for people, not objects
+  for (int group : options.hidden_geom_groups) {
+    if (group < 0 || group >= mjNGROUP) throw Error("rgbd camera: geom group " + std::to_string(group) + " is not in 0.." + std::to_string(mjNGROUP - 1));
+    option_.geomgroup[group] = 0;
+  }
   camera_.type = mjCAMERA_FIXED;
   camera_.fixedcamid = camera_id_;
   mjv_makeScene(model, &scene_, 2000);

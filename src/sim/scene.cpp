@@ -94,23 +94,28 @@ void add_tool(const DualArmSetup& setup, const PlantOptions& o, Scene& s) {
   sponge->SetAttribute("conaffinity", 0);
 }
 
-void add_chain(const DualArmSetup& setup, const PlantOptions& o, Scene& s) {
+XMLElement* add_bar(const PlantOptions& o, const Vector3& centre, XMLElement* body, Scene& s) {
   const ChainOptions& c = o.chain;
   const TipLoad load = c.load();
-  XMLElement* bar = add(s.doc, arm_body(s, kCombinedPrefixA, setup.arm_A.tip_link), "body", {{"name", "chain"}, {"pos", fmt(load.com)}});
-  add(s.doc, bar, "inertial", {{"pos", "0 0 0"}, {"mass", fmt(std::max(c.mass, 1e-9))},
-                               {"diaginertia", fmt(Vector3((load.inertia.diagonal().array() + 1e-9).matrix()))}});
-  XMLElement* surface = add(s.doc, bar, "geom", {{"name", "chain_surface"}, {"type", "box"},
+  add(s.doc, body, "inertial", {{"pos", fmt(centre)}, {"mass", fmt(std::max(c.mass, 1e-9))},
+                                {"diaginertia", fmt(Vector3((load.inertia.diagonal().array() + 1e-9).matrix()))}});
+  XMLElement* surface = add(s.doc, body, "geom", {{"name", "chain_surface"}, {"type", "box"}, {"pos", fmt(centre)},
       {"size", fmt(Vector3(c.half_width, c.half_width, 0.5 * c.length))}, {"rgba", "0.5 0.5 0.55 0.35"}, {"group", "2"}});
   contact_surface(o, surface);
   // Visible chain links along the bar.
   const int links = static_cast<int>(c.length / 0.035);
   for (int k = 0; k < links; ++k) {
     const double z = -0.5 * c.length + (k + 0.5) * c.length / links;
-    visual(s, bar, {{"type", "box"}, {"pos", fmt(Vector3(0, 0, z))},
-                    {"size", k % 2 ? fmt(Vector3(0.004, 0.013, 0.02)) : fmt(Vector3(0.013, 0.004, 0.02))},
-                    {"rgba", "0.7 0.7 0.72 1"}});
+    visual(s, body, {{"type", "box"}, {"pos", fmt(Vector3(centre + Vector3(0, 0, z)))},
+                     {"size", k % 2 ? fmt(Vector3(0.004, 0.013, 0.02)) : fmt(Vector3(0.013, 0.004, 0.02))},
+                     {"rgba", "0.45 0.45 0.48 1"}});  // dark steel: not foam-bright
   }
+  return surface;
+}
+
+void add_chain(const DualArmSetup& setup, const PlantOptions& o, Scene& s) {
+  XMLElement* bar = add(s.doc, arm_body(s, kCombinedPrefixA, setup.arm_A.tip_link), "body", {{"name", "chain"}, {"pos", fmt(o.chain.load().com)}});
+  add_bar(o, Vector3::Zero(), bar, s);
 }
 
 namespace {

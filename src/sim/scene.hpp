@@ -35,6 +35,13 @@ void add_room(Scene& scene);
 void add_tool(const DualArmSetup& setup, const PlantOptions& options, Scene& scene);
 // Experiment 1's bar, a child body of A's tip.
 void add_chain(const DualArmSetup& setup, const PlantOptions& options, Scene& scene);
+// The bar's inertia, collision box (returned) and visible links in `body`, centred at `centre`.
+mjcf::XMLElement* add_bar(const PlantOptions& options, const Vector3& centre, mjcf::XMLElement* body, Scene& scene);
+// Experiment 1 from the stand (chain_stand_scene.cpp): the free chain on the stand's posts with
+// its foam markers, and the inactive weld "grip" of A's tip to it.
+void add_chain_on_stand(const DualArmSetup& setup, const PlantOptions& options, Scene& scene);
+// The RGB-D camera as mounted.
+void add_rgbd_camera(const RgbdCameraMount& camera, Scene& scene);
 // Experiment 2's cabinet with two hinged doors, A's gripper tied to door A's handle.
 void add_cabinet(const DualArmSetup& setup, const PlantOptions& options, Scene& scene);
 

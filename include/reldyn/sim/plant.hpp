@@ -17,6 +17,7 @@
 #include "reldyn/core/arm_model.hpp"
 #include "reldyn/core/types.hpp"
 #include "reldyn/setup/dual_arm_setup.hpp"
+#include "reldyn/sim/chain_stand.hpp"
 
 namespace reldyn::sim {
 
@@ -84,6 +85,7 @@ struct PlantOptions {
   /// zero drifts; the controller's ft_bias removes it).
   Vector6 ft_offset = Vector6::Zero();
   ChainOptions chain;
+  ChainStandOptions stand;  ///< enabled: the chain (ChainOptions) starts on a stand, not in the gripper
   CabinetOptions cabinet;
   /// The arms' drive trains from the setup (armature, friction, elastic joints and their torque
   /// loops) and the robot's controller; false: ideal rigid joints driven by perfect torque
@@ -164,6 +166,12 @@ class Plant {
   VectorX bias_forces() const;     ///< h + g of the plant
   /// After set_state: (re)anchors the gripper–handle connection at the current gripper position.
   void attach_handle();
+  /// The chain on its stand (ChainStandOptions): welds it to A's gripper where both are now, as
+  /// the operator attaches it by hand, and gives the robot's controller its load data (with the
+  /// drive train). Throws reldyn::Error without a chain on a stand.
+  void grip_chain(const TipLoad& load_data);
+  /// The chain's frame in the world (ChainStandOptions), ground truth.
+  Pose chain_pose() const;
   double door_angle(int door) const;  ///< rad, 0 = closed; 0 without a cabinet
 
   struct Impl;
