@@ -2,6 +2,8 @@
 // metrics as `reldyn sim` writes them to metrics.json, and its log as numpy columns.
 #include <pybind11/eigen.h>
 #include <pybind11/stl.h>
+#include <cmath>
+#include <map>
 #include <optional>
 #include <variant>
 
@@ -16,11 +18,21 @@ namespace reldyn::python {
 
 namespace {
 
+// A metric's value as metrics.json has it: a number that does not apply (NaN) is None (null).
+py::object metric_object(double v) { return std::isnan(v) ? py::object(py::none()) : py::object(py::float_(v)); }
+py::object metric_object(bool v) { return py::bool_(v); }
+py::object metric_object(const std::string& v) { return py::str(v); }
+py::object metric_object(const std::map<std::string, double>& group) {
+  py::dict d;
+  for (const auto& [key, v] : group) d[py::str(key)] = metric_object(v);
+  return std::move(d);
+}
+
 // A run's metrics: the same list as `reldyn sim`'s metrics.json (sim::run_metrics).
 py::dict metrics_dict(const sim::Scenario& s, const sim::RunResult& r) {
   py::dict d;
   for (const auto& [key, value] : sim::run_metrics(s, r)) {
-    std::visit([&d, &key = key](const auto& v) { d[py::str(key)] = v; }, value);
+    std::visit([&d, &key = key](const auto& v) { d[py::str(key)] = metric_object(v); }, value);
   }
   return d;
 }

@@ -10,6 +10,9 @@ Reads DIR/metrics.json and DIR/log_<run>.csv and writes, in DIR/plots/:
                        position (Fig. 7/8 for the cabinet: force and position error).
   compare_force.png    the force of every run, one panel each, same scale.
   jacobian_<config>_<rate>hz.png   J_R beside J'_R (Fig. 7 A/B) when both were run.
+  <run>_onset.png      for a task sequence (scenarios/chain_cleaning_vision.yaml): the force from
+                       the guarded move to steady contact, with the detection and the 15 N bound.
+For a task sequence the time before steady contact (approach_s) is shaded and the phases marked.
 """
 import json
 import os
@@ -45,8 +48,35 @@ def title(run):
                                              run.get("control_rate_hz", 0), run.get("disturbance", ""))
 
 
+# TaskPhase's order (include/reldyn/control/task_sequencer.hpp): the log's `phase` column.
+PHASES = ["perceive", "approach", "grip", "lift", "tool_approach", "contact", "wiping", "failed"]
+
+
+def task_start(run):
+    """When the task's statistics begin: 0, or for a task sequence the steady contact."""
+    return run.get("approach_s") or 0.0
+
+
 def shade_settle(ax, run):
-    ax.axvspan(0, run.get("settle_s", 0), color="0.92", zorder=0)
+    ax.axvspan(0, task_start(run) + run.get("settle_s", 0), color="0.92", zorder=0)
+
+
+def phase_changes(log):
+    """[(time, phase name)] where a task sequence's phase begins; empty without one."""
+    phase = log.get("phase")
+    if phase is None or phase[0] < 0:
+        return []
+    at = [0] + [i for i in range(1, len(phase)) if phase[i] != phase[i - 1]]
+    return [(log["t"][i], PHASES[int(phase[i])]) for i in at]
+
+
+def mark_phases(ax, log, label=False):
+    labelled = -1e9
+    for t, name in phase_changes(log):
+        ax.axvline(t, color="0.5", lw=0.6, ls=":")
+        if label and t - labelled > 0.4:  # a phase shorter than that is not labelled (perceive: 0.1 s)
+            ax.text(t, 1.0, " " + name, transform=ax.get_xaxis_transform(), fontsize=6, rotation=90, va="top", color="0.3")
+            labelled = t
 
 
 def force_panel(ax, log, run, label=True):
@@ -93,6 +123,8 @@ def run_figure(log, run, out):
         ax.set_ylabel("x_R%s [mm]" % a)
         shade_settle(ax, run)
         ax.legend(loc="best", fontsize=7)
+    for k, ax in enumerate(axs):
+        mark_phases(ax, log, label=(k == 0))
     if has_force_task(log):
         force_panel(axs[2], log, run)
     else:
@@ -110,6 +142,38 @@ def run_figure(log, run, out):
     fig.suptitle(title(run) + "\n" + m, fontsize=9)
     fig.tight_layout()
     fig.savefig(out, dpi=90)
+    plt.close(fig)
+
+
+def onset_figure(log, run, out):
+    """The contact onset of a task sequence: from the guarded move to steady contact."""
+    changes = dict((name, t) for t, name in phase_changes(log))
+    if "contact" not in changes:
+        return
+    t = log["t"]
+    touched = t[log["contact"] > 0.5]
+    start = (touched[0] if len(touched) else changes["contact"]) - 0.4
+    end = changes.get("wiping", changes["contact"] + 1.5) + 0.5
+    w = (t >= start) & (t <= end)
+    a = force_axis(log)
+    fig, ax = plt.subplots(figsize=(7, 3.2))
+    ax.plot(t[w], log["normal_force"][w], color="tab:orange", lw=2.5, alpha=0.6, label="contact (ground truth)")
+    ax.plot(t[w], log["f_rel_" + a][w], color="tab:blue", lw=0.9, label="F/T sensor (controller)")
+    desired = np.where(t >= changes["contact"], log["f_rel_d_" + a], np.nan)  # the force task from contact on
+    ax.plot(t[w], desired[w], "k--", lw=1.0, label="desired f_d")
+    ax.axhline(15.0, color="tab:red", lw=0.8, ls="-.", label="15 N bound")
+    for name in ("contact", "wiping"):
+        if name in changes:
+            ax.axvline(changes[name], color="0.4", lw=0.8, ls=":")
+            ax.text(changes[name], 1.0, {"contact": " contact detected", "wiping": " steady: wiping"}[name],
+                    transform=ax.get_xaxis_transform(), fontsize=7, va="top")
+    ax.set_xlabel("t [s]")
+    ax.set_ylabel("force [N]")
+    ax.legend(loc="center right", fontsize=7)
+    ax.set_title("%s: contact onset, peak %.1f N in the first second" % (run["name"], run["contact_onset_peak_N"]),
+                 fontsize=9)
+    fig.tight_layout()
+    fig.savefig(out, dpi=100)
     plt.close(fig)
 
 
@@ -171,6 +235,8 @@ def main():
             continue
         logs[run["name"]] = log
         run_figure(log, run, os.path.join(plots, run["name"] + ".png"))
+        if run.get("contact_onset_peak_N") is not None:
+            onset_figure(log, run, os.path.join(plots, run["name"] + "_onset.png"))
     runs = [r for r in runs if r["name"] in logs]
     if runs:
         compare_force(logs, runs, os.path.join(plots, "compare_force.png"))

@@ -80,3 +80,7 @@ target_include_directories(test_rgbd_camera PRIVATE ${PROJECT_SOURCE_DIR}/src/si
 reldyn_add_test(test_task_sequencer SOURCES test_task_sequencer.cpp
   LIBS reldyn_control reldyn_backends reldyn_allocation_counter)
 target_include_directories(test_task_sequencer PRIVATE ${PROJECT_SOURCE_DIR}/bench)
+# Experiment 1 from the stand in the simulator: the sequence to wiping (one bounded run), perception
+# failure holds the arms, the scenario's sections are strict (rendering tests skip without EGL).
+reldyn_add_test(test_vision_task SOURCES test_vision_task.cpp LIBS reldyn_sim)
+target_include_directories(test_vision_task PRIVATE ${PROJECT_SOURCE_DIR}/src/sim)

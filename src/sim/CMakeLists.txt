@@ -1,7 +1,8 @@
 # Simulation: the MuJoCo plant built from the combined URDF, scenarios and sweeps, the runner and
 # its parts (sensors, targets, operator, statistics, log), metrics, renders, and the simulated
-# RGB-D sensor (rgbd_camera, its noise model rgbd_sensor, foam_marker), and the chain on its stand
-# (chain_stand_scene).
+# RGB-D sensor (rgbd_camera, its noise model rgbd_sensor, foam_marker), and Experiment 1 from the
+# stand: the chain on its stand (chain_stand_scene), its scenario sections (scenario_vision,
+# vision_task) and the simulator's side of the task sequence (sequenced_task).
 find_package(OpenGL REQUIRED COMPONENTS EGL)
 find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc)
 pkg_check_modules(PNG_SIM REQUIRED IMPORTED_TARGET libpng)
@@ -11,7 +12,7 @@ add_library(reldyn_sim
   run_setup.cpp initial_configuration.cpp targets.cpp operator.cpp sensors.cpp tick.cpp run_statistics.cpp
   metrics.cpp run_log.cpp runner.cpp
   render.cpp headless_gl.cpp rgbd_camera.cpp rgbd_sensor.cpp foam_marker.cpp
-  chain_stand_scene.cpp)
+  chain_stand_scene.cpp scenario_vision.cpp vision_task.cpp sequenced_task.cpp)
 target_link_libraries(reldyn_sim PUBLIC reldyn_control reldyn_backends reldyn_vision
   PRIVATE mujoco::mujoco reldyn_yaml reldyn_urdf PkgConfig::TINYXML2 PkgConfig::PNG_SIM OpenGL::EGL ${OpenCV_LIBS}
   reldyn_warnings)

@@ -13,6 +13,18 @@ using R = const RunResult&;
 
 std::string diverged_text(R r) { return r.diverged ? "DIVERGED: " + r.failure : ""; }
 
+// A sequenced run's perception, approach and contact onset; why it failed, if it did.
+std::string sequence_text(R r) {
+  const SequenceResult& q = r.sequence;
+  if (q.phase.empty()) return "";
+  char text[200];
+  std::snprintf(text, sizeof(text), " | spots %.1f/%.1f mm, steady contact at %.1f s, onset peak %.1f N, ended in %s",
+                1e3 * q.grip_error, 1e3 * q.clean_error, q.approach_s, q.contact_onset_peak, q.phase.c_str());
+  return text + (q.phase == "failed" ? ": " + r.failure : "");
+}
+
+using Group = std::map<std::string, double>;
+
 }  // namespace
 
 const std::vector<Metric>& run_metric_table() {
@@ -45,6 +57,20 @@ const std::vector<Metric>& run_metric_table() {
       {"joint_limit_fraction", [](S, R r) -> MetricValue { return r.joint_limit_fraction; }},
       {"min_joint_limit_margin_rad", [](S, R r) -> MetricValue { return r.min_joint_limit_margin_rad; }},
       {"closest_limit_joint", [](S, R r) -> MetricValue { return r.closest_limit_joint; }},
+      // Experiment 1 from the stand (issue #15; null for runs that start in contact).
+      {"phase", [](S, R r) -> MetricValue { return r.sequence.phase; }},
+      {"perception", [](S, R r) -> MetricValue {
+         return Group{{"grip_error_m", r.sequence.grip_error}, {"clean_error_m", r.sequence.clean_error},
+                      {"frames", r.sequence.perception_frames}};
+       }},
+      {"approach_s", [](S, R r) -> MetricValue { return r.sequence.approach_s; }},
+      {"contact_onset_peak_N", [](S, R r) -> MetricValue { return r.sequence.contact_onset_peak; }},
+      {"contact_detection_delay_s", [](S, R r) -> MetricValue { return r.sequence.contact_detection_delay_s; }},
+      {"grip_offset_m", [](S, R r) -> MetricValue { return r.sequence.grip_offset; }},
+      {"approach_collision", [](S, R r) -> MetricValue {
+         return Group{{"chain_moved_before_grip_m", r.sequence.chain_moved_before_grip},
+                      {"tool_contact_before_guarded_move_N", r.sequence.early_contact}};
+       }},
       {"diverged", [](S, R r) -> MetricValue { return r.diverged; }},
       {"failure", [](S, R r) -> MetricValue { return r.failure; }},
   };
@@ -81,7 +107,7 @@ std::string summary_row(const Scenario& s, const RunResult& r, int name_width) {
     std::snprintf(cell, sizeof(cell), m.format, m.scale * std::get<double>(m.value(s, r)));
     line += cell;
   }
-  return line + (r.diverged ? " " + diverged_text(r) : "");
+  return line + (r.diverged ? " " + diverged_text(r) : sequence_text(r));
 }
 
 }  // namespace reldyn::sim

@@ -6,13 +6,19 @@ namespace reldyn::sim {
 
 RunStatistics::RunStatistics(const Scenario& s, int force_axis, const JointLimits& limits,
                              const std::vector<std::string>& joint_names, const Vector3& reference_start)
-    : scenario_(s), force_axis_(force_axis), limits_(limits), joint_names_(joint_names), reference_start_(reference_start) {
+    : scenario_(s), force_axis_(force_axis), limits_(limits), joint_names_(joint_names), reference_start_(reference_start),
+      task_start_(s.vision.enabled ? INFINITY : 0.0) {
   partial_.min_joint_limit_margin_rad = INFINITY;
+}
+
+void RunStatistics::begin_task(double t, const Vector3& reference) {
+  task_start_ = t;
+  reference_start_ = reference;
 }
 
 void RunStatistics::add(const Tick& tick, const HybridControllerData& cd, const VectorX& torque_limit) {
   RunResult& r = partial_;
-  r.reference_travel = std::max(r.reference_travel, (tick.reference - reference_start_).norm());
+  if (tick.t >= task_start_) r.reference_travel = std::max(r.reference_travel, (tick.reference - reference_start_).norm());
   r.max_torque_ratio_requested = std::max(r.max_torque_ratio_requested, cd.max_torque_ratio);
   r.max_torque_ratio = std::max(r.max_torque_ratio, (cd.tau.cwiseAbs().array() / torque_limit.array()).maxCoeff());
   r.max_condition_number = std::max(r.max_condition_number, cd.relative.op.condition_number);
@@ -26,7 +32,7 @@ void RunStatistics::add(const Tick& tick, const HybridControllerData& cd, const 
     r.min_joint_limit_margin_rad = margin;
     r.closest_limit_joint = joint_names_[static_cast<std::size_t>(closest)];
   }
-  if (tick.t < scenario_.settle_s) return;
+  if (tick.t < task_start_ + scenario_.settle_s) return;
   const double force_desired = force_axis_ >= 0 ? scenario_.wrench(force_axis_) : 0.0;
   const double fe = tick.f_contact_axis - force_desired;
   sum_f_ += tick.f_contact_axis;

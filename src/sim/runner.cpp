@@ -5,6 +5,7 @@
 #include <chrono>
 #include <cmath>
 #include <memory>
+#include <optional>
 #include <tuple>
 
 #include "operator.hpp"
@@ -13,6 +14,7 @@
 #include "run_setup.hpp"
 #include "run_statistics.hpp"
 #include "sensors.hpp"
+#include "sequenced_task.hpp"
 #include "targets.hpp"
 #include "tick.hpp"
 
@@ -118,6 +120,20 @@ struct Frames {
   double snapshot_every = INFINITY, frame_every = INFINITY, next_snapshot = 0.0, next_frame = 0.0;
 };
 
+// One control cycle of a sequenced run; the operator (from the wiping on) moves the reference
+// arm's absolute target in commanded mode.
+void step_sequence(SequencedTask& task, double t, double task_t, const Measurement& m, const Operator* person,
+                   Plant& plant) {
+  ReferenceMotion motion;
+  if (person) {
+    AbsoluteTarget moved;
+    moved.pose.position.setZero();
+    person->command(task_t, moved);
+    motion = {moved.pose.position, moved.velocity.head<3>()};
+  }
+  plant.set_torque(task.step(t, m, plant, person ? &motion : nullptr));
+}
+
 }  // namespace
 
 RunResult run_scenario_run(const Scenario& s, const RunSpec& run, const RunOptions& options) {
@@ -133,7 +149,7 @@ RunResult run_scenario_run(const Scenario& s, const RunSpec& run, const RunOptio
   res.force_law = config.force_law;
   res.operator_mode = operator_mode(disturbance, config);
 
-  Plant plant(load_dual_arm_setup(s.setup_path), s.plant);
+  Plant plant(load_dual_arm_setup(s.setup_path), s.vision.enabled ? vision_plant_options(s, run) : s.plant);
   const VectorX q0 = initial_configuration(s);
   plant.set_state(q0, VectorX::Zero(q0.size()));
   plant.attach_handle();
@@ -141,7 +157,9 @@ RunResult run_scenario_run(const Scenario& s, const RunSpec& run, const RunOptio
   Pose gripper_start;
   const Pose relative_start = relative_pose(arms, q0, gripper_start);
   const TaskTargets targets(s, relative_start, gripper_start, setup.arm_A.base_in_world, plant.gripper_pose().position);
-  const Operator person(disturbance, res.operator_mode, plant, setup.arm_A.base_in_world);
+  // A sequenced run's operator steps in once the robot wipes (task time 0).
+  std::optional<Operator> person;
+  if (!s.vision.enabled) person.emplace(disturbance, res.operator_mode, plant, setup.arm_A.base_in_world);
   SimulatedSensors sensors(s.sensor, plant.dof());
   const int axis = force_axis(s);
   RunStatistics statistics(s, axis, joint_limits(arms), joint_names(arms), plant.gripper_pose().position);
@@ -150,6 +168,8 @@ RunResult run_scenario_run(const Scenario& s, const RunSpec& run, const RunOptio
   if (options.log) options.log->begin(log_columns(tick));
   HybridController controller(std::move(arms), config);
   controller.reset(q0);
+  std::optional<SequencedTask> task;
+  if (s.vision.enabled) task.emplace(s, run, plant, controller, setup.arm_A.base_in_world, q0);
   Frames frames(plant, options, s, run.name);
 
   const int decimation = static_cast<int>(std::lround(1.0 / (run.rate_hz * s.plant.timestep)));
@@ -163,14 +183,25 @@ RunResult run_scenario_run(const Scenario& s, const RunSpec& run, const RunOptio
     const auto io_start = Clock::now();
     frames.at(t);
     wall_excluded += seconds_since(io_start);
+    if (task && !person && !std::isnan(task->sequencer().wiping_time())) {
+      person.emplace(disturbance, res.operator_mode, plant, setup.arm_A.base_in_world);
+      statistics.begin_task(t, plant.gripper_pose().position);
+    }
+    const double task_t = task ? t - task->sequencer().wiping_time() : t;
     if (k % decimation == 0) {
       try {  // the controller's errors (e.g. a singular exact Λ_R) and a runaway end the run as diverged
         const Measurement& m = sensors.measure(plant);
-        targets.relative(t, target);
-        targets.absolute(t, absolute);
-        person.command(t, absolute);
-        plant.set_torque(controller.step(m.q, m.dq, m.ft, target, config.absolute_task ? &absolute : nullptr));
+        if (task) {
+          step_sequence(*task, t, task_t, m, person ? &*person : nullptr, plant);
+          target = task->sequencer().relative_target();
+        } else {
+          targets.relative(t, target);
+          targets.absolute(t, absolute);
+          person->command(t, absolute);
+          plant.set_torque(controller.step(m.q, m.dq, m.ft, target, config.absolute_task ? &absolute : nullptr));
+        }
         fill_tick(plant, m, controller.data(), target, axis, tick);
+        tick.phase = task ? static_cast<int>(task->sequencer().phase()) : -1;
         statistics.add(tick, controller.data(), config.torque_limit);
         if (!((tick.p_rel - target.position).norm() <= 0.5)) throw Error("relative position error above 0.5 m");
       } catch (const Error& e) {
@@ -185,13 +216,15 @@ RunResult run_scenario_run(const Scenario& s, const RunSpec& run, const RunOptio
         wall_excluded += seconds_since(log_start);
       }
     }
-    person.apply(t, plant);
+    if (person) person->apply(task_t, plant);
     plant.step();
+    if (task) task->after_step(plant);
     if (options.progress && k % 500 == 0) options.progress(static_cast<double>(k) / steps);
   }
   res.wall_s = seconds_since(wall_start) - wall_excluded;
   res.realtime_factor = plant.time() / std::max(res.wall_s, 1e-9);
   statistics.finish(res);
+  if (task) task->finish(res, options.render_dir, run.name);
   if (options.log) options.log->end();
   if (frames.renderer) frames.renderer->finish();
   if (options.progress) options.progress(1.0);

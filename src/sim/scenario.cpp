@@ -8,15 +8,13 @@
 #include "reldyn/core/error.hpp"
 #include "reldyn/setup/dual_arm_setup.hpp"
 #include "reldyn/urdf/arm_description.hpp"
+#include "scenario_vision.hpp"
 #include "strict_yaml.hpp"
 
 namespace reldyn::sim {
 
-namespace {
-
 using yaml::Reader;
 
-// Controller settings the scenario determines itself, and where.
 const std::map<std::string, std::string>& scenario_owned_settings() {
   static const std::map<std::string, std::string> owned = {
       {"rate_hz", "runs[].rate_hz"},          {"position_axes", "task.position_axes"},
@@ -29,15 +27,6 @@ const std::map<std::string, std::string>& scenario_owned_settings() {
   return owned;
 }
 
-Vector3 selection(const Reader& r, const YAML::Node& n, const std::string& key) {
-  const Vector3 v = r.vector(n, key, 3);
-  for (int i = 0; i < 3; ++i) {
-    if (v(i) != 0.0 && v(i) != 1.0) r.fail(key, "entries must be 0 or 1");
-  }
-  return v;
-}
-
-// A YAML value in the representation of the setting's type.
 SettingValue setting_value(const Reader& r, const YAML::Node& n, const std::string& key, const ControllerSetting& s) {
   switch (s.type) {
     case SettingType::number: return r.number(n, key);
@@ -55,6 +44,16 @@ SettingValue setting_value(const Reader& r, const YAML::Node& n, const std::stri
     case SettingType::pose: break;
   }
   r.fail(key, "cannot be set in a scenario file");
+}
+
+namespace {
+
+Vector3 selection(const Reader& r, const YAML::Node& n, const std::string& key) {
+  const Vector3 v = r.vector(n, key, 3);
+  for (int i = 0; i < 3; ++i) {
+    if (v(i) != 0.0 && v(i) != 1.0) r.fail(key, "entries must be 0 or 1");
+  }
+  return v;
 }
 
 ConfigurationSpec read_configuration(const Reader& r, const YAML::Node& n, const std::string& key,
@@ -126,7 +125,7 @@ DisturbanceSpec read_disturbance(const Reader& r, const YAML::Node& n, const std
 
 void read_plant(const Reader& r, const YAML::Node& p, Scenario& s) {
   r.keys(p, "plant", {"timestep", "joint_damping", "sponge_friction", "contact_solref", "contact_solimp", "chain", "cabinet",
-                      "drive", "scale", "robot_controller"});
+                      "drive", "scale", "robot_controller", "stand"});
   PlantOptions& o = s.plant;
   if (p["drive"]) o.drive = r.boolean(p["drive"], "plant.drive");
   if (const YAML::Node k = p["scale"]) {
@@ -163,6 +162,7 @@ void read_plant(const Reader& r, const YAML::Node& p, Scenario& s) {
     if (c["z_start"]) o.chain.z_start = r.number(c["z_start"], "plant.chain.z_start");
     if (c["half_width"]) o.chain.half_width = r.positive(c["half_width"], "plant.chain.half_width");
   }
+  if (p["stand"]) read_stand(r, p["stand"], s);
   if (const YAML::Node c = p["cabinet"]) {
     const std::string k = "plant.cabinet";
     r.keys(c, k, {"door_plane_point", "door_width", "door_height", "handle_offset", "hinge_damping", "door_B_stiffness"});
@@ -285,9 +285,10 @@ double Trajectory::acceleration(double t) const { return -omega * omega * value(
 Scenario load_scenario(const std::string& path) {
   const Reader r = Reader::load(path, "scenario");
   const YAML::Node& root = r.root();
-  r.keys(root, "", {"scenario", "setup", "duration_s", "settle_s", "force_ramp_s", "plant", "initial", "task",
-                    "sensor", "reference_task", "configurations", "disturbances", "runs"},
-         {"scenario", "setup", "duration_s", "initial", "task", "configurations", "runs"});
+  std::set<std::string> sections = {"scenario", "setup", "duration_s", "settle_s", "force_ramp_s", "plant", "initial",
+                                    "task", "sensor", "reference_task", "configurations", "disturbances", "runs"};
+  sections.insert(std::begin(kVisionSections), std::end(kVisionSections));
+  r.keys(root, "", sections, {"scenario", "setup", "duration_s", "initial", "task", "configurations", "runs"});
   Scenario s;
   s.path = path;
   s.name = r.text(root["scenario"], "scenario");
@@ -310,6 +311,7 @@ Scenario load_scenario(const std::string& path) {
     const std::string name = Reader::one_line(kv.first);
     s.configurations[name] = read_configuration(r, kv.second, "configurations." + name, name, dof);
   }
+  read_vision_task(r, root, dof, s);
   s.disturbances["none"] = DisturbanceSpec{};
   s.disturbances["none"].name = "none";
   if (const YAML::Node d = root["disturbances"]) {

@@ -40,6 +40,7 @@ const Column kColumns[] = {
     {"lambda_condition", Names::scalar, [](const Tick& t, std::vector<double>& v) { v.push_back(t.condition_number); }},
     {"door_B_angle", Names::scalar, [](const Tick& t, std::vector<double>& v) { v.push_back(t.door_B); }},
     {"tool", Names::xyz, [](const Tick& t, std::vector<double>& v) { append(v, t.tool); }},
+    {"phase", Names::scalar, [](const Tick& t, std::vector<double>& v) { v.push_back(t.phase); }},
 };
 
 }  // namespace

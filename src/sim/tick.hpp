@@ -27,6 +27,7 @@ struct Tick {
   double door_A = 0.0, door_B = 0.0;
   double max_torque_ratio = 0.0;      // requested, this cycle
   double condition_number = 0.0;      // κ₁ of the model's Λ_R⁻¹
+  int phase = -1;                     // the task sequence's phase (TaskPhase), −1 without one
 };
 
 // The log's columns for a tick's arm sizes, and one tick's values in the same order (both from

@@ -139,16 +139,22 @@ std::string Reader::path(const YAML::Node& node, const std::string& key) const {
 
 Pose Reader::pose(const YAML::Node& node, const std::string& key) const {
   keys(node, key, {"position", "axes"}, {"position", "axes"});
-  keys(node["axes"], key + ".axes", {"x", "y"}, {"x", "y"});
   Pose p;
   p.position = vector(node["position"], key + ".position", 3);
-  const Vector3 x = vector(node["axes"]["x"], key + ".axes.x", 3);
-  const Vector3 y = vector(node["axes"]["y"], key + ".axes.y", 3);
-  if (std::abs(x.norm() - 1) > 1e-6 || std::abs(y.norm() - 1) > 1e-6 || std::abs(x.dot(y)) > 1e-6) {
-    fail(key + ".axes", "x and y must be orthonormal");
-  }
-  p.rotation << x, y, x.cross(y);
+  p.rotation = axes(node["axes"], key + ".axes");
   return p;
+}
+
+Matrix3 Reader::axes(const YAML::Node& node, const std::string& key) const {
+  keys(node, key, {"x", "y"}, {"x", "y"});
+  const Vector3 x = vector(node["x"], key + ".x", 3);
+  const Vector3 y = vector(node["y"], key + ".y", 3);
+  if (std::abs(x.norm() - 1) > 1e-6 || std::abs(y.norm() - 1) > 1e-6 || std::abs(x.dot(y)) > 1e-6) {
+    fail(key, "x and y must be orthonormal");
+  }
+  Matrix3 r;
+  r << x, y, x.cross(y);
+  return r;
 }
 
 std::string Reader::choice(const YAML::Node& node, const std::string& key, const std::vector<std::string>& options) const {

@@ -45,6 +45,8 @@ class Reader {
   std::string path(const YAML::Node& node, const std::string& key) const;
   // {position: [x, y, z], axes: {x: [...], y: [...]}}: orthonormal x, y; z = x × y.
   Pose pose(const YAML::Node& node, const std::string& key) const;
+  // {x: [...], y: [...]}: a rotation's columns x and y (orthonormal); z = x × y.
+  Matrix3 axes(const YAML::Node& node, const std::string& key) const;
   // One of `options`.
   std::string choice(const YAML::Node& node, const std::string& key, const std::vector<std::string>& options) const;
   // One of an enum's names (reldyn/core/names.hpp).

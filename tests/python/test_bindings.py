@@ -341,9 +341,13 @@ def test_scenario_configurations_are_controller_settings():
     the value the scenario gives it (joint-space ones per joint)."""
     import yaml
     d = reldyn.DualArm(LWR)
+    # The scenario's own keys: which drive model the controller gets (it sets joint_armature,
+    # joint_viscous and joint_coulomb from the setup file).
+    drive_model = ("model_drive_inertia", "model_friction")
     for path in sorted((ROOT / "scenarios").glob("*.yaml")):
         doc = yaml.safe_load(path.read_text())
         for name, conf in (doc.get("configurations") or {}).items():
+            conf = {k: v for k, v in conf.items() if k not in drive_model}
             c = reldyn.Controller(d, **conf)
             for key, value in conf.items():
                 want = np.broadcast_to(value, np.shape(c.config[key])) if np.ndim(c.config[key]) else value

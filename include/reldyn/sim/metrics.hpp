@@ -3,6 +3,7 @@
 /// summaries and the Python module's result dicts are all written from it.
 #pragma once
 
+#include <map>
 #include <string>
 #include <utility>
 #include <variant>
@@ -12,7 +13,8 @@
 
 namespace reldyn::sim {
 
-using MetricValue = std::variant<double, bool, std::string>;
+/// A number, a flag, a text, or a group of numbers (a JSON object, a Python dict).
+using MetricValue = std::variant<double, bool, std::string, std::map<std::string, double>>;
 
 /// One metric: its key, its value for a run, and (for the printed summary) a column.
 struct Metric {

@@ -8,12 +8,28 @@
 #pragma once
 
 #include <functional>
+#include <limits>
 #include <string>
 #include <vector>
 
 #include "reldyn/sim/scenario.hpp"
 
 namespace reldyn::sim {
+
+/// What a run of Experiment 1 from the stand measured (issue #15, docs/vision.md); NaN (and an
+/// empty phase) for runs that start in contact.
+struct SequenceResult {
+  static constexpr double kNone = std::numeric_limits<double>::quiet_NaN();
+  std::string phase;                   ///< the phase the run ended in
+  double perception_frames = kNone;    ///< frames processed until the detection was confirmed (or it failed)
+  double grip_error = kNone, clean_error = kNone;  ///< each confirmed spot's distance from its marker (m)
+  double grip_offset = kNone;          ///< the gripper's TCP from the chain's axis under the gripping spot, when attached (m)
+  double approach_s = kNone;           ///< from the start to steady contact (the wiping's start)
+  double contact_onset_peak = kNone;   ///< largest contact force in the first second of contact (N), every plant step
+  double contact_detection_delay_s = kNone;  ///< from the sponge's first touch to the controller's detection
+  double chain_moved_before_grip = kNone;    ///< largest displacement of the chain from its rest pose before the grip (m)
+  double early_contact = kNone;        ///< largest sponge contact force before its guarded move (N; 0: it touched nothing)
+};
 
 /// What a run measured (docs/control.md defines each metric; metrics.hpp names them).
 struct RunResult {
@@ -35,6 +51,7 @@ struct RunResult {
   /// plant stops it there, the controller's model does not know), and the joint closest to one.
   double joint_limit_fraction = 0, min_joint_limit_margin_rad = 0;
   std::string closest_limit_joint;
+  SequenceResult sequence;
   bool diverged = false;
   std::string failure;
 };

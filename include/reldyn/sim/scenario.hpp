@@ -6,8 +6,8 @@
 ///   scenario: chain_cleaning            # name
 ///   setup: ../models/dual_lwr4.yaml     # relative to the scenario file
 ///   duration_s: 20
-///   settle_s: 4                          # statistics are taken after this time
-///   force_ramp_s: 1.0                    # f_d ramps up smoothly from 0 over this time
+///   settle_s: 4                          # statistics are taken after this time (sequenced runs: after contact is steady)
+///   force_ramp_s: 1.0                    # f_d ramps up smoothly from 0 (sequenced runs: from the force at contact) over this time
 ///   plant: {timestep, joint_damping, sponge_friction, contact_solref, contact_solimp,
 ///           drive: true, scale: {armature, viscous, coulomb, joint_stiffness},
 ///           robot_controller: {latency_cycles, rate_hz, stiffness, damping, command_position: measured | start,
@@ -29,6 +29,16 @@
 ///   disturbances: {NAME: {attractor: {stiffness, damping, start_s, mode, components: [{axis, amplitude, period_s}]},
 ///                         push: {link, force: [..], start_s, period_s}}}
 ///   runs: [{configuration: NAME, rate_hz: 125 | [125, 1000], disturbance: NAME | [..], jacobian: ..., name: ...}]
+///   # Experiment 1 from the stand (issue #15, reldyn/sim/vision_task.hpp, docs/vision.md): the chain
+///   # starts on plant.stand and the task sequence runs; disturbances then start with the wiping.
+///   seed: 1
+///   plant: {..., stand: {chain: {position: [...], axes: {...}}, posts: [...], post_width}}
+///   markers: {grip: {along: [lo, hi], across: [lo, hi]}, clean: {...}, foam: {min_lumps, ...}}
+///   camera: {pose: {position, axes}, fovy_deg, resolution: [w, h], rate_hz, noise: {...},
+///            calibration_error: {position_m, rotation_deg}}
+///   perception: {max_saturation, min_value, ..., workspace_margin}
+///   sequence: {tool_axes: {x, y}, lift, max_spot_offset, grip_tolerance, <SequenceConfig numbers>,
+///              free_motion: {<controller setting>: value}}
 /// @endcode
 ///
 /// A configuration takes every controller setting (reldyn/control/controller_settings.hpp) but
@@ -48,6 +58,7 @@
 
 #include "reldyn/control/hybrid_controller.hpp"
 #include "reldyn/sim/plant.hpp"
+#include "reldyn/sim/vision_task.hpp"
 
 namespace reldyn::sim {
 
@@ -144,6 +155,7 @@ struct Scenario {
   std::map<std::string, ConfigurationSpec> configurations;
   std::map<std::string, DisturbanceSpec> disturbances;  ///< always has "none"
   std::vector<RunSpec> runs;
+  VisionTaskSpec vision;  ///< Experiment 1 from the stand (off unless the scenario has `sequence`)
 };
 
 /// Reads and validates a scenario file; throws reldyn::Error "FILE: 'key.path' problem".
