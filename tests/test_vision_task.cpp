@@ -115,7 +115,8 @@ TEST(VisionTask, ScenarioPerceptionWithin10mmOverTwelveDraws) {
 TEST(VisionTask, MarkerOutOfViewIsAClearErrorAndTheArmsHoldStill) {
   REQUIRE_GL();
   sim::Scenario s = sim::load_scenario(source_path(kScenario));
-  sim::set_duration(s, 3.5);  // perception gives up after 2 s
+  s.vision.sequence.perceive_timeout_s = 1.0;  // 30 frames (the scenario's: 2 s)
+  sim::set_duration(s, 2.5);
   s.vision.camera.pose.position.y() -= 0.45;  // the gripping marker leaves the image
   const sim::RunSpec& run = sim::find_run(s, "default_125hz_none");
   sim::MemoryLog log;
@@ -125,7 +126,7 @@ TEST(VisionTask, MarkerOutOfViewIsAClearErrorAndTheArmsHoldStill) {
   const sim::RunResult r = sim::run_scenario_run(s, run, o);
   EXPECT_EQ(r.sequence.phase, "failed");
   EXPECT_FALSE(r.diverged);
-  EXPECT_THAT(r.failure, HasSubstr("perception: no 3 consistent detections of both markers in 2.0 s (last: foam markers: "));
+  EXPECT_THAT(r.failure, HasSubstr("perception: no 3 consistent detections of both markers in 1.0 s (last: foam markers: "));
   EXPECT_THAT(r.failure, ::testing::AnyOf(HasSubstr("found 1, expected 2"), HasSubstr("touches the image border")));
   EXPECT_TRUE(std::isnan(r.sequence.grip_error));  // nothing was confirmed
   for (double phase : column(log, "phase")) EXPECT_TRUE(phase == 0.0 || phase == 7.0) << phase;  // perceive, failed

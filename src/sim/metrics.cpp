@@ -13,14 +13,15 @@ using R = const RunResult&;
 
 std::string diverged_text(R r) { return r.diverged ? "DIVERGED: " + r.failure : ""; }
 
-// A sequenced run's perception, approach and contact onset; why it failed, if it did.
+// A sequenced run's perception, approach and contact onset, or why it failed.
 std::string sequence_text(R r) {
   const SequenceResult& q = r.sequence;
   if (q.phase.empty()) return "";
+  if (q.phase == "failed") return " | FAILED: " + r.failure;
   char text[200];
-  std::snprintf(text, sizeof(text), " | spots %.1f/%.1f mm, steady contact at %.1f s, onset peak %.1f N, ended in %s",
-                1e3 * q.grip_error, 1e3 * q.clean_error, q.approach_s, q.contact_onset_peak, q.phase.c_str());
-  return text + (q.phase == "failed" ? ": " + r.failure : "");
+  std::snprintf(text, sizeof(text), " | spots %.1f/%.1f mm, steady contact at %.1f s, onset peak %.1f N", 1e3 * q.grip_error,
+                1e3 * q.clean_error, q.approach_s, q.contact_onset_peak);
+  return text + (q.phase == "wiping" ? "" : ", ended in " + q.phase);
 }
 
 using Group = std::map<std::string, double>;

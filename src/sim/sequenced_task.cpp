@@ -80,7 +80,7 @@ const VectorX& SequencedTask::step(double t, const Measurement& m, Plant& plant,
 }
 
 SpotDetection SequencedTask::perceive(double t, Plant& plant) {
-  next_frame_ = t + 1.0 / scenario_.vision.camera.rate_hz;
+  next_frame_ += 1.0 / scenario_.vision.camera.rate_hz;  // the camera's own clock: its rate on average
   camera_->capture(PlantAccess::of(plant).data, frame_);
   frame_.camera_in_world = scenario_.vision.camera.pose;  // perception knows the calibration, not the mounting
   spots_ = vision::find_foam_spots(frame_, perception_);

@@ -28,8 +28,8 @@
 ///   then its pre-contact pose relative to A.
 /// - tool_approach (guarded move): B's relative target moves along the pressing direction at
 ///   guarded_speed (reached over guarded_ramp_s, minimum jerk); contact is the processed F/T
-///   force along that direction above contact_threshold for contact_debounce_s (ContactDetector).
-///   No contact within standoff + guarded_overtravel fails.
+///   force along that direction (the controller's, of the cycle before) above contact_threshold
+///   for contact_debounce_s (ContactDetector). No contact within standoff + guarded_overtravel fails.
 /// - contact: the contact law (the controller's own configuration) takes over; the force integral
 ///   starts at zero and f_d at the force measured at contact, ramping to the task's wrench over
 ///   force_ramp_s (minimum jerk); the posture task holds the configuration at contact. Steady:
