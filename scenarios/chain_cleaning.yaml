@@ -8,8 +8,8 @@ duration_s: 20
 settle_s: 3
 force_ramp_s: 1.0
 plant:
-  timestep: 0.001
-  joint_damping: 0.2          # unmodelled joint friction of the plant (N·m·s/rad)
+  timestep: 0.0005            # the drives' torque loops run at 2 kHz (models/README.md)
+  drive: true                 # the LWR 4+ drive train and robot controller (FRI: 1 cycle latency)
   sponge_friction: 0.15       # soapy chain
   contact_solref: "0.02 1"    # compliant sponge (see docs/control.md: the relative inertia is light)
   chain: {mass: 0.3, length: 0.5, z_start: 0.03, half_width: 0.015}
@@ -37,6 +37,7 @@ configurations:
     inertia: exact
     force_law: unified
     ft_bias: true
+    model_drive_inertia: 0.5   # half the rotors' nominal apparent inertia (docs/drive-train.md)
     kp: [800, 0, 800, 800, 800, 800]
     kv: [45, 0, 45, 45, 45, 45]
     kp_force: [0, 0.2, 0, 0, 0, 0]
@@ -50,14 +51,37 @@ configurations:
     absolute_kd: [20, 20, 20, 0.1, 0.1, 0.1]
   # Ours at 1 kHz (per-rate gains): the same law with 5× stiffer relative motion axes
   # (ω = 63 rad/s, ζ = 1; ωT = 0.063 at 1 kHz, 0.5 at 125 Hz would be too close to the sampling
-  # limit). The error from sponge friction on the light axes scales with 1/K_p.
+  # limit). The error from sponge friction on the light axes scales with 1/K_p. The link-only
+  # model (model_drive_inertia: none): with 2 cycles of delay these gains tolerate a model 4.75×
+  # too heavy (scripts/sampled_loop.py), and the nominal rotors make the wrists' model 13×
+  # heavier than a rotorless plant's (docs/drive-train.md); too light a model only costs stiffness,
+  # which these gains can spare.
   default_1khz:
     jacobian: relative
     inertia: exact
     force_law: unified
     ft_bias: true
+    model_drive_inertia: none
     kp: [4000, 0, 4000, 4000, 4000, 4000]
     kv: [126, 0, 126, 126, 126, 126]
+    kp_force: [0, 0.2, 0, 0, 0, 0]
+    ki_force: [0, 5, 0, 0, 0, 0]
+    kd_force: [0, 30, 0, 0, 0, 0]
+    integral_limit: [0, 10, 0, 0, 0, 0]
+    posture_kp: 25
+    posture_kd: 10
+    absolute_task: true
+    absolute_kp: [300, 300, 300, 3, 3, 3]
+    absolute_kd: [20, 20, 20, 0.1, 0.1, 0.1]
+  # Ours before the drive train: the default with nothing of the drives modelled, for the ideal
+  # plant (runs with drive: false, and the robustness sweep of the controller's model and sensors).
+  default_ideal:
+    jacobian: relative
+    inertia: exact
+    force_law: unified
+    ft_bias: true
+    kp: [800, 0, 800, 800, 800, 800]
+    kv: [45, 0, 45, 45, 45, 45]
     kp_force: [0, 0.2, 0, 0, 0, 0]
     ki_force: [0, 5, 0, 0, 0, 0]
     kd_force: [0, 30, 0, 0, 0, 0]
@@ -80,6 +104,39 @@ configurations:
     kp_force: [0, 0.2, 0, 0, 0, 0]
     orientation_axes: [0, 0, 0]
     coriolis: false
+  # the paper's with the exact Λ_R (ablation, docs/paper-reexamined.md)
+  paper_exact_inertia:
+    jacobian: relative
+    inertia: exact
+    force_law: paper
+    ft_bias: true
+    kp: [100, 0, 100, 0, 0, 0]
+    kv: [20, 0, 20, 0, 0, 0]
+    kp_force: [0, 0.2, 0, 0, 0, 0]
+    orientation_axes: [0, 0, 0]
+    coriolis: false
+  # the paper's with the force outside Λ_R (ablation)
+  paper_unified_law:
+    jacobian: relative
+    inertia: paper
+    force_law: unified
+    ft_bias: true
+    kp: [100, 0, 100, 0, 0, 0]
+    kv: [20, 0, 20, 0, 0, 0]
+    kp_force: [0, 0.2, 0, 0, 0, 0]
+    orientation_axes: [0, 0, 0]
+    coriolis: false
+  # the paper's gains with both fixes (ablation)
+  paper_exact_unified:
+    jacobian: relative
+    inertia: exact
+    force_law: unified
+    ft_bias: true
+    kp: [100, 0, 100, 0, 0, 0]
+    kv: [20, 0, 20, 0, 0, 0]
+    kp_force: [0, 0.2, 0, 0, 0, 0]
+    orientation_axes: [0, 0, 0]
+    coriolis: false
 disturbances:
   horizontal:   # the chain dragged sideways with the gripper (Fig. 3 strip 3)
     attractor: {stiffness: 300, damping: 40, start_s: 2, components: [{axis: [0, 1, 0], amplitude: 0.16, period_s: 8}]}
@@ -89,7 +146,15 @@ disturbances:
     attractor: {stiffness: 300, damping: 40, start_s: 2,
                 components: [{axis: [0, 1, 0], amplitude: 0.14, period_s: 8}, {axis: [0, 0, 1], amplitude: 0.12, period_s: 5}]}
     push: {link: lwr_link_4, force: [0, 0, 30], start_s: 3, period_s: 4}
+  by_hand:  # the same motions by a person's hand on the gripper (the paper's operator), and the push
+    attractor: {mode: external_force, stiffness: 300, damping: 40, start_s: 2,
+                components: [{axis: [0, 1, 0], amplitude: 0.14, period_s: 8}, {axis: [0, 0, 1], amplitude: 0.12, period_s: 5}]}
+    push: {link: lwr_link_4, force: [0, 0, 30], start_s: 3, period_s: 4}
 runs:
-  - {configuration: default, rate_hz: 125, disturbance: [none, horizontal, vertical, both_nullspace]}
-  - {configuration: default_1khz, rate_hz: 1000, disturbance: [none, horizontal, vertical, both_nullspace]}
+  - {configuration: default, rate_hz: 125, disturbance: [none, horizontal, vertical, both_nullspace, by_hand]}
+  - {configuration: default_1khz, rate_hz: 1000, disturbance: [none, horizontal, vertical, both_nullspace, by_hand]}
   - {configuration: paper, rate_hz: 125, disturbance: [none, horizontal, vertical, both_nullspace]}
+  # The ablation at 125 Hz (docs/paper-reexamined.md): eq. 17 or the exact Λ_R × the paper's or
+  # the unified force law, on the drive-train plant and on the ideal plant.
+  - {configuration: [paper, paper_exact_inertia, paper_unified_law, paper_exact_unified], rate_hz: 125, drive: false}
+  - {configuration: [paper_exact_inertia, paper_unified_law, paper_exact_unified], rate_hz: 125}

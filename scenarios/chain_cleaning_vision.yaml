@@ -58,11 +58,11 @@ sequence:
   contact_debounce_s: 0.024
   free_motion: {absolute_kp: [1000, 1000, 1000, 10, 10, 10], absolute_kd: [60, 60, 60, 0.3, 0.3, 0.3]}
 configurations:
-  # chain_cleaning.yaml's configurations, with the controller's model of the drives' rotor
-  # inertia (the drive-train plant; docs/control.md). Not their friction: compensating it left
-  # the wrist joints hunting in free air (A7, B7 at 0.1 rad/s RMS while holding still).
+  # chain_cleaning.yaml's configurations (their drive models: docs/drive-train.md). Not the
+  # drives' friction: compensating it left the wrist joints hunting in free air (A7, B7 at
+  # 0.1 rad/s RMS while the arms should hold still; docs/control.md).
   default:
-    model_drive_inertia: nominal
+    model_drive_inertia: 0.5
     jacobian: relative
     inertia: exact
     force_law: unified
@@ -79,7 +79,7 @@ configurations:
     absolute_kp: [300, 300, 300, 3, 3, 3]
     absolute_kd: [20, 20, 20, 0.1, 0.1, 0.1]
   default_1khz:
-    model_drive_inertia: nominal
+    model_drive_inertia: none
     jacobian: relative
     inertia: exact
     force_law: unified

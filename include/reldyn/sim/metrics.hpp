@@ -13,7 +13,8 @@
 
 namespace reldyn::sim {
 
-/// A number, a flag, a text, or a group of numbers (a JSON object, a Python dict).
+/// A number, a flag, a name, or a group of named numbers (the plant's scales, a sequenced run's
+/// perception): a JSON object, a Python dict.
 using MetricValue = std::variant<double, bool, std::string, std::map<std::string, double>>;
 
 /// One metric: its key, its value for a run, and (for the printed summary) a column.

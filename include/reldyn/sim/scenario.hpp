@@ -24,11 +24,12 @@
 ///   sensor: {frame: ft_sensor_frame, tool_links: [sponge], noise_N: 0, noise_Nm: 0,
 ///            delay_cycles: 0, offset: [fx, fy, fz, tx, ty, tz]}
 ///   reference_task: {kind: door, amplitude_deg, period_s, start_s, kp: [6], kd: [6]}  # optional
-///   configurations: {NAME: {<controller setting>: value, ..., model_drive_inertia: none | nominal,
+///   configurations: {NAME: {<controller setting>: value, ..., model_drive_inertia: none | nominal | factor,
 ///                           model_friction: none | nominal}}   # controller_settings.hpp
 ///   disturbances: {NAME: {attractor: {stiffness, damping, start_s, mode, components: [{axis, amplitude, period_s}]},
 ///                         push: {link, force: [..], start_s, period_s}}}
-///   runs: [{configuration: NAME, rate_hz: 125 | [125, 1000], disturbance: NAME | [..], jacobian: ..., name: ...}]
+///   runs: [{configuration: NAME, rate_hz: 125 | [125, 1000], disturbance: NAME | [..], jacobian: ...,
+///           drive: true | false, name: ...}]
 ///   # Experiment 1 from the stand (issue #15, reldyn/sim/vision_task.hpp, docs/vision.md): the chain
 ///   # starts on plant.stand and the task sequence runs; disturbances then start with the wiping.
 ///   seed: 1
@@ -83,8 +84,9 @@ enum class DriveModel { none, nominal };
 struct ConfigurationSpec {
   std::string name;
   HybridControllerConfig config;  ///< rate_hz and the scenario-determined settings are set per run
-  /// model_drive_inertia: nominal adds the setup's apparent armature B/(1 + K_T) to A's diagonal.
-  DriveModel drive_inertia = DriveModel::none;
+  /// model_drive_inertia: the share of the setup's apparent armature B/(1 + K_T) added to A's
+  /// diagonal — none (0), nominal (1) or a factor (e.g. 0.5).
+  double drive_inertia = 0.0;
   /// model_friction: nominal compensates the setup's viscous and Coulomb friction.
   DriveModel friction = DriveModel::none;
 };
@@ -135,6 +137,7 @@ struct RunSpec {
   std::string name, configuration, disturbance;
   std::optional<RelativeJacobian> jacobian;  ///< overrides the configuration's
   double rate_hz = 125.0;
+  std::optional<bool> plant_drive;           ///< overrides plant.drive (false: the ideal plant)
 };
 
 struct Scenario {
