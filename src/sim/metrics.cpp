@@ -3,7 +3,7 @@
 #include <cmath>
 #include <cstdio>
 #include <map>
-
+#include <stdexcept>
 
 namespace reldyn::sim {
 
@@ -12,26 +12,35 @@ namespace {
 using S = const Scenario&;
 using R = const RunResult&;
 
-std::string diverged_text(R r) { return r.diverged ? "DIVERGED: " + r.failure : ""; }
-
 std::string number_text(double v) {
   char b[32];
   std::snprintf(b, sizeof(b), "%g", v);
   return b;
 }
 
-// A sequenced run's perception, approach and contact onset, or why it failed.
-std::string sequence_text(R r) {
-  const SequenceResult& q = r.sequence;
-  if (q.phase.empty()) return "";
-  if (q.phase == "failed") return " | FAILED: " + r.failure;
-  char text[200];
-  std::snprintf(text, sizeof(text), " | spots %.1f/%.1f mm, steady contact at %.1f s, onset peak %.1f N", 1e3 * q.grip_error,
-                1e3 * q.clean_error, q.approach_s, q.contact_onset_peak);
-  return text + (q.phase == "wiping" ? "" : ", ended in " + q.phase);
+using Group = std::map<std::string, double>;
+using Metrics = std::vector<std::pair<std::string, MetricValue>>;
+
+const MetricValue& metric_value(const Metrics& metrics, const std::string& key) {
+  for (const auto& [k, v] : metrics) {
+    if (k == key) return v;
+  }
+  throw std::out_of_range("no metric '" + key + "'");
 }
 
-using Group = std::map<std::string, double>;
+// A sequenced run's perception, approach and contact onset, or why it failed.
+std::string sequence_text(const Metrics& metrics) {
+  const std::string& phase = std::get<std::string>(metric_value(metrics, "phase"));
+  if (phase.empty()) return "";
+  if (phase == "failed") return " | FAILED: " + std::get<std::string>(metric_value(metrics, "failure"));
+  const Group& perception = std::get<Group>(metric_value(metrics, "perception"));
+  char text[200];
+  std::snprintf(text, sizeof(text), " | spots %.1f/%.1f mm, steady contact at %.1f s, onset peak %.1f N",
+                1e3 * perception.at("grip_error_m"), 1e3 * perception.at("clean_error_m"),
+                std::get<double>(metric_value(metrics, "approach_s")),
+                std::get<double>(metric_value(metrics, "contact_onset_peak_N")));
+  return text + (phase == "wiping" ? "" : ", ended in " + phase);
+}
 
 }  // namespace
 
@@ -124,17 +133,21 @@ std::string summary_header(int name_width) {
 }
 
 std::string summary_row(const Scenario& s, const RunResult& r, int name_width) {
+  return summary_row(run_metrics(s, r), name_width);
+}
+
+std::string summary_row(const std::vector<std::pair<std::string, MetricValue>>& metrics, int name_width) {
+  auto value = [&metrics](const std::string& key) -> const MetricValue& { return metric_value(metrics, key); };
   char cell[256];
-  std::snprintf(cell, sizeof(cell), "%-*s", name_width, r.spec.name.c_str());
+  std::snprintf(cell, sizeof(cell), "%-*s", name_width, std::get<std::string>(value("name")).c_str());
   std::string line = cell;
   for (const Metric& m : run_metric_table()) {
     if (!m.column) continue;
-    std::snprintf(cell, sizeof(cell), " ");
-    line += cell;
-    std::snprintf(cell, sizeof(cell), m.format, m.scale * std::get<double>(m.value(s, r)));
-    line += cell;
+    std::snprintf(cell, sizeof(cell), m.format, m.scale * std::get<double>(value(m.key)));
+    line += " " + std::string(cell);
   }
-  return line + (r.diverged ? " " + diverged_text(r) : sequence_text(r));
+  if (std::get<bool>(value("diverged"))) return line + " DIVERGED: " + std::get<std::string>(value("failure"));
+  return line + sequence_text(metrics);
 }
 
 }  // namespace reldyn::sim
