@@ -96,3 +96,13 @@ target_include_directories(test_robot_loop PRIVATE ${PROJECT_SOURCE_DIR}/src/rob
 add_test(NAME robot_emulated COMMAND /usr/bin/python3 -m pytest -q ${CMAKE_CURRENT_SOURCE_DIR}/robot/test_emulated_robot.py
   WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
 set_tests_properties(robot_emulated PROPERTIES ENVIRONMENT "RELDYN_CLI=$<TARGET_FILE:reldyn_cli>" TIMEOUT 600 RUN_SERIAL ON)
+
+# The task sequence of Experiment 1 from the stand (issue #15) without a simulator: its parts and
+# the sequencer on a robot that tracks its targets perfectly, no heap allocation in its step.
+reldyn_add_test(test_task_sequencer SOURCES test_task_sequencer.cpp
+  LIBS reldyn_control reldyn_backends reldyn_allocation_counter)
+target_include_directories(test_task_sequencer PRIVATE ${PROJECT_SOURCE_DIR}/bench)
+# Experiment 1 from the stand in the simulator: the sequence to wiping (one bounded run), perception
+# failure holds the arms, the scenario's sections are strict (rendering tests skip without EGL).
+reldyn_add_test(test_vision_task SOURCES test_vision_task.cpp LIBS reldyn_sim)
+target_include_directories(test_vision_task PRIVATE ${PROJECT_SOURCE_DIR}/src/sim)

@@ -5,7 +5,6 @@
 #include <map>
 #include <stdexcept>
 
-
 namespace reldyn::sim {
 
 namespace {
@@ -17,6 +16,30 @@ std::string number_text(double v) {
   char b[32];
   std::snprintf(b, sizeof(b), "%g", v);
   return b;
+}
+
+using Group = std::map<std::string, double>;
+using Metrics = std::vector<std::pair<std::string, MetricValue>>;
+
+const MetricValue& metric_value(const Metrics& metrics, const std::string& key) {
+  for (const auto& [k, v] : metrics) {
+    if (k == key) return v;
+  }
+  throw std::out_of_range("no metric '" + key + "'");
+}
+
+// A sequenced run's perception, approach and contact onset, or why it failed.
+std::string sequence_text(const Metrics& metrics) {
+  const std::string& phase = std::get<std::string>(metric_value(metrics, "phase"));
+  if (phase.empty()) return "";
+  if (phase == "failed") return " | FAILED: " + std::get<std::string>(metric_value(metrics, "failure"));
+  const Group& perception = std::get<Group>(metric_value(metrics, "perception"));
+  char text[200];
+  std::snprintf(text, sizeof(text), " | spots %.1f/%.1f mm, steady contact at %.1f s, onset peak %.1f N",
+                1e3 * perception.at("grip_error_m"), 1e3 * perception.at("clean_error_m"),
+                std::get<double>(metric_value(metrics, "approach_s")),
+                std::get<double>(metric_value(metrics, "contact_onset_peak_N")));
+  return text + (phase == "wiping" ? "" : ", ended in " + phase);
 }
 
 }  // namespace
@@ -70,6 +93,20 @@ const std::vector<Metric>& run_metric_table() {
       {"joint_limit_fraction", [](S, R r) -> MetricValue { return r.joint_limit_fraction; }},
       {"min_joint_limit_margin_rad", [](S, R r) -> MetricValue { return r.min_joint_limit_margin_rad; }},
       {"closest_limit_joint", [](S, R r) -> MetricValue { return r.closest_limit_joint; }},
+      // Experiment 1 from the stand (issue #15; null for runs that start in contact).
+      {"phase", [](S, R r) -> MetricValue { return r.sequence.phase; }},
+      {"perception", [](S, R r) -> MetricValue {
+         return Group{{"grip_error_m", r.sequence.grip_error}, {"clean_error_m", r.sequence.clean_error},
+                      {"frames", r.sequence.perception_frames}};
+       }},
+      {"approach_s", [](S, R r) -> MetricValue { return r.sequence.approach_s; }},
+      {"contact_onset_peak_N", [](S, R r) -> MetricValue { return r.sequence.contact_onset_peak; }},
+      {"contact_detection_delay_s", [](S, R r) -> MetricValue { return r.sequence.contact_detection_delay_s; }},
+      {"grip_offset_m", [](S, R r) -> MetricValue { return r.sequence.grip_offset; }},
+      {"approach_collision", [](S, R r) -> MetricValue {
+         return Group{{"chain_moved_before_grip_m", r.sequence.chain_moved_before_grip},
+                      {"tool_contact_before_guarded_move_N", r.sequence.early_contact}};
+       }},
       {"diverged", [](S, R r) -> MetricValue { return r.diverged; }},
       {"failure", [](S, R r) -> MetricValue { return r.failure; }},
   };
@@ -100,12 +137,7 @@ std::string summary_row(const Scenario& s, const RunResult& r, int name_width) {
 }
 
 std::string summary_row(const std::vector<std::pair<std::string, MetricValue>>& metrics, int name_width) {
-  auto value = [&metrics](const std::string& key) -> const MetricValue& {
-    for (const auto& [k, v] : metrics) {
-      if (k == key) return v;
-    }
-    throw std::out_of_range("no metric '" + key + "'");
-  };
+  auto value = [&metrics](const std::string& key) -> const MetricValue& { return metric_value(metrics, key); };
   char cell[256];
   std::snprintf(cell, sizeof(cell), "%-*s", name_width, std::get<std::string>(value("name")).c_str());
   std::string line = cell;
@@ -114,8 +146,8 @@ std::string summary_row(const std::vector<std::pair<std::string, MetricValue>>& 
     std::snprintf(cell, sizeof(cell), m.format, m.scale * std::get<double>(value(m.key)));
     line += " " + std::string(cell);
   }
-  if (std::get<bool>(value("diverged"))) line += " DIVERGED: " + std::get<std::string>(value("failure"));
-  return line;
+  if (std::get<bool>(value("diverged"))) return line + " DIVERGED: " + std::get<std::string>(value("failure"));
+  return line + sequence_text(metrics);
 }
 
 }  // namespace reldyn::sim

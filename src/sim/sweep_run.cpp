@@ -280,6 +280,8 @@ struct SweepResults::Impl {
     std::fflush(stderr);
   }
 
+  static double number(const json& v) { return v.is_null() ? NAN : v.get<double>(); }  // JSON has no NaN: null
+
   void print_row(const json& r) {
     clear_bar();
     if (!header_printed) std::printf("%s\n", summary_header(kNameWidth).c_str());
@@ -292,8 +294,13 @@ struct SweepResults::Impl {
         const json& v = r.at(m.key);
         if (v.is_boolean()) metrics.emplace_back(m.key, v.get<bool>());
         else if (v.is_string()) metrics.emplace_back(m.key, v.get<std::string>());
-        else if (v.is_object()) metrics.emplace_back(m.key, v.get<std::map<std::string, double>>());
-        else metrics.emplace_back(m.key, v.is_null() ? NAN : v.get<double>());  // JSON has no NaN: null
+        else if (v.is_object()) {
+          std::map<std::string, double> group;
+          for (const auto& [k, x] : v.items()) group[k] = number(x);
+          metrics.emplace_back(m.key, group);
+        } else {
+          metrics.emplace_back(m.key, number(v));
+        }
       }
       std::printf("%s%s\n", summary_row(metrics, kNameWidth).c_str(),
                   r["meets_target"].get<bool>() || r["diverged"].get<bool>() ? "" : " below target");
