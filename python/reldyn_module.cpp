@@ -53,18 +53,6 @@ struct TermsResult {
   ArmResult A, B;
 };
 
-// A double as Python's repr() spells it (the shortest text that reads back the same value).
-std::string shortest(double x) {
-  if (std::isnan(x)) return "nan";
-  if (std::isinf(x)) return x > 0 ? "inf" : "-inf";
-  char text[32];
-  for (int precision = 1; precision <= 17; ++precision) {
-    std::snprintf(text, sizeof text, "%.*g", precision, x);
-    if (std::strtod(text, nullptr) == x) break;
-  }
-  return text;
-}
-
 ArmResult arm_result(const DualArmSetup& setup, const ArmSetup& arm, const ArmTerms& terms) {
   return {arm.urdf,           arm.base_link,       arm.tip_link,      arm.base_in_world,
           setup.gravity_in_base(arm), terms.tip.position, terms.tip.rotation, terms.jacobian,

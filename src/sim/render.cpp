@@ -71,7 +71,7 @@ Renderer::Renderer(const Plant& plant, std::string dir, std::string name, double
     std::cerr << "reldyn: warning: " << headless_gl_error() << ", renders skipped\n";
     return;
   }
-  impl_.reset(new Impl{PlantAccess::of(plant), std::move(dir), std::move(name), {}, {}, {}, {}});
+  impl_.reset(new Impl{PlantAccess::of(plant), std::move(dir), std::move(name), {}, {}, {}, {}, {}, {}, nullptr});
   Impl& r = *impl_;
   mjv_defaultScene(&r.scene);
   mjv_defaultCamera(&r.camera);

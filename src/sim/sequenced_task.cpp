@@ -73,13 +73,13 @@ SequencedTask::~SequencedTask() = default;
 const VectorX& SequencedTask::step(double t, const Measurement& m, Plant& plant, const ReferenceMotion* reference) {
   const bool frame_due = sequencer_.wants_frames() && t + 1e-9 >= next_frame_;
   SpotDetection detection;
-  if (frame_due) detection = perceive(t, plant);
+  if (frame_due) detection = perceive(plant);
   const VectorX& tau = sequencer_.step(t, m.q, m.dq, m.ft, frame_due ? &detection : nullptr, reference);
   if (sequencer_.grip_requested()) grip(plant);
   return tau;
 }
 
-SpotDetection SequencedTask::perceive(double t, Plant& plant) {
+SpotDetection SequencedTask::perceive(Plant& plant) {
   next_frame_ += 1.0 / scenario_.vision.camera.rate_hz;  // the camera's own clock: its rate on average
   camera_->capture(PlantAccess::of(plant).data, frame_);
   frame_.camera_in_world = scenario_.vision.camera.pose;  // perception knows the calibration, not the mounting

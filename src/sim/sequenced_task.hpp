@@ -36,7 +36,7 @@ class SequencedTask {
   void finish(RunResult& result, const std::string& render_dir, const std::string& name) const;
 
  private:
-  SpotDetection perceive(double t, Plant& plant);
+  SpotDetection perceive(Plant& plant);
   void grip(Plant& plant);
 
   const Scenario& scenario_;

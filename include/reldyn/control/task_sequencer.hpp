@@ -186,7 +186,7 @@ class TaskSequencer {
   void enter(TaskPhase phase, double t);
   void fail(double t, const char* format, ...) __attribute__((format(printf, 3, 4)));
   void hold_here();
-  bool arrived(double tolerance) const;  // both arms at their paths' ends, A within `tolerance`
+  bool arrived(double tolerance) const;  ///< both arms at their paths' ends, A within `tolerance`
   void fail_arrival(double t, const char* phase);
   void perceive(double t, const SpotDetection* detection);
   void plan_and_approach(double t);
@@ -199,27 +199,27 @@ class TaskSequencer {
   SequenceConfig config_;
   WipingMotion wiping_;
   HybridControllerModel free_law_;
-  DualArm arms_;            // the controller's models, for this cycle's kinematics
+  DualArm arms_;            ///< the controller's models, for this cycle's kinematics
   DualArmData kinematics_;
   ContactDetector contact_;
-  Vector3 press_;           // unit pressing direction in {2}
+  Vector3 press_;           ///< unit pressing direction in {2}
 
   TaskPhase phase_ = TaskPhase::perceive;
   double now_ = 0.0, phase_start_ = 0.0, contact_time_, wiping_time_, steady_since_;
   Message message_, detection_error_;
-  int frames_ = 0;          // consecutive consistent valid detections
+  int frames_ = 0;          ///< consecutive consistent valid detections
   Vector3 spots_[2], sums_[2];
   TaskPlan plan_;
-  Pose tip_A_, tip_B_;      // this cycle's, in {1}
+  Pose tip_A_, tip_B_;      ///< this cycle's, in {1}
   Vector6 twist_A_, twist_B_;
   Pose hold_A_, hold_relative_;
-  MinimumJerkPath path_A_, path_B_;  // the current motion phase's, in {1}
-  Pose pre_contact_;        // {3} in {2}
+  MinimumJerkPath path_A_, path_B_;  ///< the current motion phase's, in {1}
+  Pose pre_contact_;        ///< {3} in {2}
   double contact_force_ = 0.0;
   bool confirmed_ = false, grip_requested_ = false, gripped_ = false;
   RelativeTarget relative_;
   AbsoluteTarget absolute_;
-  VectorX q_, posture_, posture_rate_;  // this cycle's q; the posture reference and its rate
+  VectorX q_, posture_, posture_rate_;  ///< this cycle's q; the posture reference and its rate
 };
 
 }  // namespace reldyn

@@ -158,7 +158,7 @@ class Plant {
   void forward();
   double time() const;
 
-  // Ground truth.
+  /// Ground truth.
   Pose gripper_pose() const;       ///< {2} (A's tip) in the world
   Pose tool_pose() const;          ///< {3} (B's tip) in the world
   Pose sensor_pose() const;        ///< the F/T frame in the world
@@ -180,7 +180,7 @@ class Plant {
   struct Impl;
 
  private:
-  friend struct PlantAccess;  // the renderer's way to MuJoCo's model and data (src/sim/plant_impl.hpp)
+  friend struct PlantAccess;  ///< the renderer's way to MuJoCo's model and data (src/sim/plant_impl.hpp)
   std::unique_ptr<Impl> impl_;
 };
 

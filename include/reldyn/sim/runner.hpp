@@ -38,7 +38,7 @@ struct RunResult {
   InertiaFormula inertia = InertiaFormula::exact;
   ForceLaw force_law = ForceLaw::unified;
   OperatorMode operator_mode = OperatorMode::none;
-  // The plant the run ran on and what the controller knew of it.
+  /// The plant the run ran on and what the controller knew of it.
   bool plant_drive = false;
   DriveScale plant_scale;
   double plant_viscous = -1.0, plant_coulomb = -1.0;  ///< absolute values on every joint, or < 0: the setup's
