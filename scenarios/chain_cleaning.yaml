@@ -73,6 +73,24 @@ configurations:
     absolute_task: true
     absolute_kp: [300, 300, 300, 3, 3, 3]
     absolute_kd: [20, 20, 20, 0.1, 0.1, 0.1]
+  # Ours for a person guiding the reference arm by hand at 125 Hz (disturbance by_hand): the
+  # reference arm does not hold its pose against the hand (no absolute task) and the model has
+  # the rotors' nominal inertia. The default diverges there (docs/drive-train.md, physical operator).
+  hand_guided:
+    jacobian: relative
+    inertia: exact
+    force_law: unified
+    ft_bias: true
+    model_drive_inertia: nominal
+    kp: [800, 0, 800, 800, 800, 800]
+    kv: [45, 0, 45, 45, 45, 45]
+    kp_force: [0, 0.2, 0, 0, 0, 0]
+    ki_force: [0, 5, 0, 0, 0, 0]
+    kd_force: [0, 30, 0, 0, 0, 0]
+    integral_limit: [0, 10, 0, 0, 0, 0]
+    posture_kp: 25        # 1/s² (× each arm's joint inertia)
+    posture_kd: 10        # 1/s
+    absolute_task: false
   # Ours before the drive train: the default with nothing of the drives modelled, for the ideal
   # plant (runs with drive: false, and the robustness sweep of the controller's model and sensors).
   default_ideal:
@@ -153,6 +171,7 @@ disturbances:
 runs:
   - {configuration: default, rate_hz: 125, disturbance: [none, horizontal, vertical, both_nullspace, by_hand]}
   - {configuration: default_1khz, rate_hz: 1000, disturbance: [none, horizontal, vertical, both_nullspace, by_hand]}
+  - {configuration: hand_guided, rate_hz: 125, disturbance: by_hand}
   - {configuration: paper, rate_hz: 125, disturbance: [none, horizontal, vertical, both_nullspace]}
   # The ablation at 125 Hz (docs/paper-reexamined.md): eq. 17 or the exact Λ_R × the paper's or
   # the unified force law, on the drive-train plant and on the ideal plant.

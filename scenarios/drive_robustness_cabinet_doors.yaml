@@ -1,7 +1,7 @@
 # Experiment 2 (cabinet_doors.yaml, J_R, our configuration per rate) across the LWR drive train's uncertainty, as
 # drive_robustness_chain_cleaning.yaml: plant rotor inertias scaled, viscous and Coulomb friction
 # on every joint, a measurement delay on top of the 1-cycle command latency, both control rates.
-#   build/bin/reldyn sweep scenarios/drive_robustness_cabinet_doors.yaml --out results/drive_robustness_cabinet_doors
+#   build/bin/reldyn sweep scenarios/drive_robustness_cabinet_doors.yaml --out results/sweeps/drive_robustness_cabinet_doors
 # 4 x 3 x 3 x 2 x 2 = 144 cases.
 sweep: drive_robustness_cabinet_doors
 scenario: cabinet_doors.yaml

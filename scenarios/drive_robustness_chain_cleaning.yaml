@@ -2,9 +2,9 @@
 # train's uncertainty (docs/drive-train.md, models/README.md): the plant's rotor inertias scaled,
 # its viscous and Coulomb friction set on every joint of both arms, a measurement delay on top of
 # the robot controller's 1-cycle command latency, and both control rates — each rate with our
-# configuration for it. The controller keeps its nominal model (model_drive_inertia: nominal), so
-# every case but armature 1 is a model error.
-#   build/bin/reldyn sweep scenarios/drive_robustness_chain_cleaning.yaml --out results/drive_robustness_chain_cleaning
+# configuration for it. The controller's drive model does not follow the plant (125 Hz: half the
+# nominal rotor inertia; 1 kHz: none), so every case is a model error.
+#   build/bin/reldyn sweep scenarios/drive_robustness_chain_cleaning.yaml --out results/sweeps/drive_robustness_chain_cleaning
 # 4 x 3 x 3 x 2 x 2 = 144 cases.
 sweep: drive_robustness_chain_cleaning
 scenario: chain_cleaning.yaml

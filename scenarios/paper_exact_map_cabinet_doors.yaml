@@ -1,7 +1,7 @@
 # The paper's configuration with one change, the exact Λ_R instead of eq. 17 (paper_exact_inertia;
 # docs/paper-reexamined.md: the hypothesis that the hardware's force, ≈ 5 N for 10 N, is the paper's
 # force law on the true relative inertia), over the same plants as paper_map_*.yaml.
-#   build/bin/reldyn sweep scenarios/paper_exact_map_cabinet_doors.yaml --out results/paper_exact_map_cabinet_doors
+#   build/bin/reldyn sweep scenarios/paper_exact_map_cabinet_doors.yaml --out results/sweeps/paper_exact_map_cabinet_doors
 # 3 x 3 x 2 x 2 x 2 x 2 = 144 cases of 10 s.
 sweep: paper_exact_map_cabinet_doors
 scenario: cabinet_doors.yaml

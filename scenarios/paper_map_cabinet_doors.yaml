@@ -3,7 +3,7 @@
 # torque but the door task, no Coriolis terms) at 125 Hz on drive-train plants across the plausible region: rotor
 # inertia, the KRC's joint impedance (stiffness, normalised damping, q_cmd mirrored from the
 # measured q or held at the start), the command latency and Coulomb friction.
-#   build/bin/reldyn sweep scenarios/paper_map_cabinet_doors.yaml --out results/paper_map_cabinet_doors
+#   build/bin/reldyn sweep scenarios/paper_map_cabinet_doors.yaml --out results/sweeps/paper_map_cabinet_doors
 # 3 x 3 x 2 x 2 x 2 x 2 = 144 cases of 10 s.
 sweep: paper_map_cabinet_doors
 scenario: cabinet_doors.yaml

@@ -3,7 +3,7 @@
 # torque, no Coriolis terms) at 125 Hz on drive-train plants across the plausible region: rotor
 # inertia, the KRC's joint impedance (stiffness, normalised damping, q_cmd mirrored from the
 # measured q or held at the start), the command latency and Coulomb friction.
-#   build/bin/reldyn sweep scenarios/paper_map_chain_cleaning.yaml --out results/paper_map_chain_cleaning
+#   build/bin/reldyn sweep scenarios/paper_map_chain_cleaning.yaml --out results/sweeps/paper_map_chain_cleaning
 # 3 x 3 x 2 x 2 x 2 x 2 = 144 cases of 10 s.
 sweep: paper_map_chain_cleaning
 scenario: chain_cleaning.yaml

@@ -20,6 +20,7 @@ import argparse
 import itertools
 import json
 import os
+import textwrap
 
 import matplotlib
 
@@ -147,7 +148,8 @@ def heatmap(sweep, key, a, b, out):
         ax.set_title(what, fontsize=10)
     bar = fig.colorbar(image, ax=axes[0].tolist(), shrink=0.9)
     bar.set_label("%s (%s)" % (label, unit) if unit else label)
-    fig.suptitle(title, fontsize=10)
+    width_chars = int(fig.get_figwidth() * 72 / 6.5)  # about 6.5 pt per character at 10 pt
+    fig.suptitle(textwrap.fill(title, width_chars), fontsize=10)
     path = os.path.join(out, "plots", "heatmap_%s__%s__%s.png" % (key, a, b))
     fig.savefig(path, dpi=200)
     plt.close(fig)

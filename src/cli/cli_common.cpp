@@ -4,12 +4,12 @@
 #include <csignal>
 #include <cmath>
 #include <cstdio>
-#include <cstring>
 #include <iostream>
 #include <cstdlib>
 #include <vector>
 
 #include "reldyn/core/error.hpp"
+#include "reldyn/sim/durable_file.hpp"
 
 namespace reldyn::cli {
 
@@ -100,23 +100,7 @@ void create_output_dir(const std::filesystem::path& dir) {
 }
 
 void write_file(const std::filesystem::path& path, const std::string& text) {
-  const std::filesystem::path temporary = path.string() + ".partial";
-  errno = 0;
-  std::FILE* f = std::fopen(temporary.c_str(), "wb");
-  bool ok = f != nullptr && std::fwrite(text.data(), 1, text.size(), f) == text.size();
-  int error = errno;
-  if (f != nullptr && std::fclose(f) != 0 && ok) {
-    ok = false;
-    error = errno;
-  }
-  if (ok && std::rename(temporary.c_str(), path.c_str()) != 0) {
-    ok = false;
-    error = errno;
-  }
-  if (!ok) {
-    std::remove(temporary.c_str());
-    throw Error("cannot write '" + path.string() + "': " + std::strerror(error ? error : EIO));
-  }
+  sim::write_atomically(path.string(), text);
 }
 
 void plot(const std::string& script, const std::filesystem::path& dir) {

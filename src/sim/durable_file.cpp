@@ -1,4 +1,4 @@
-#include "durable_file.hpp"
+#include "reldyn/sim/durable_file.hpp"
 
 #include <fcntl.h>
 #include <unistd.h>

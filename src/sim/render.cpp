@@ -44,12 +44,14 @@ void write_png(const std::string& path, const std::vector<unsigned char>& rgb, i
 }  // namespace
 
 struct Renderer::Impl {
+  Impl(const Plant::Impl& p, std::string d, std::string n) : plant(p), dir(std::move(d)), name(std::move(n)) {}
+
   const Plant::Impl& plant;
   std::string dir, name;
-  mjvScene scene;
-  mjvCamera camera;
-  mjvOption option;
-  mjrContext context;
+  mjvScene scene{};
+  mjvCamera camera{};
+  mjvOption option{};
+  mjrContext context{};
   std::vector<unsigned char> rgb = std::vector<unsigned char>(3 * kWidth * kHeight);
   std::vector<std::vector<unsigned char>> snapshots;
   FILE* video = nullptr;
@@ -71,7 +73,7 @@ Renderer::Renderer(const Plant& plant, std::string dir, std::string name, double
     std::cerr << "reldyn: warning: " << headless_gl_error() << ", renders skipped\n";
     return;
   }
-  impl_.reset(new Impl{PlantAccess::of(plant), std::move(dir), std::move(name), {}, {}, {}, {}, {}, {}, nullptr});
+  impl_.reset(new Impl(PlantAccess::of(plant), std::move(dir), std::move(name)));
   Impl& r = *impl_;
   mjv_defaultScene(&r.scene);
   mjv_defaultCamera(&r.camera);

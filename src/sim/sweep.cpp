@@ -9,7 +9,7 @@
 #include <filesystem>
 #include <sstream>
 
-#include "durable_file.hpp"
+#include "reldyn/sim/durable_file.hpp"
 #include "reldyn/core/error.hpp"
 #include "strict_yaml.hpp"
 

@@ -23,7 +23,7 @@
 #include <mutex>
 #include <sstream>
 
-#include "durable_file.hpp"
+#include "reldyn/sim/durable_file.hpp"
 #include "reldyn/core/error.hpp"
 #include "reldyn/sim/metrics.hpp"
 
