@@ -1,6 +1,6 @@
 /// @file
 /// The controller's settings by name: the one vocabulary of scenario files
-/// (`configurations.NAME.<key>`), robot configurations and the Python Controller
+/// (`configurations.NAME.KEY`), robot configurations and the Python Controller
 /// (`reldyn.Controller(d, <key>=...)`). Each entry says what a key holds, its unit, its type and
 /// the range of its values; HybridControllerModel validates a configuration with the same table.
 #pragma once

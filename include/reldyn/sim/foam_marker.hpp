@@ -39,9 +39,9 @@ struct FoamMarker {
 /// Throws reldyn::Error (one line) for empty or inverted ranges.
 FoamMarker random_foam_marker(const FoamMarkerOptions& options, std::uint64_t seed);
 
-/// MJCF <geom> elements, to go inside a <body>: the marker with its anchor frame at
+/// MJCF `geom` elements, to go inside a `body`: the marker with its anchor frame at
 /// `anchor_in_body`. Visual only (contype = conaffinity = 0: foam pushes nothing), named
-/// <name>_0, <name>_1, ...
+/// NAME_0, NAME_1, ... (NAME: `name`)
 std::string foam_marker_geoms(const FoamMarker& marker, const Pose& anchor_in_body, const std::string& name);
 
 }  // namespace reldyn::sim

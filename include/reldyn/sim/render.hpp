@@ -14,7 +14,7 @@ namespace reldyn::sim {
 class Renderer {
  public:
   /// Renders `plant` from its task camera ("cabinet" when the scene has one, else "front") into
-  /// dir/<name>_<k>.png, dir/<name>_strip.png and, with video_fps > 0, dir/<name>.mp4.
+  /// `dir/NAME_K.png`, `dir/NAME_strip.png` and, with video_fps > 0, `dir/NAME.mp4` (NAME: the run).
   Renderer(const Plant& plant, std::string dir, std::string name, double video_fps);
   ~Renderer();
   Renderer(const Renderer&) = delete;

@@ -55,8 +55,8 @@ struct StructuredLightNoise {
 };
 
 struct RgbdCameraOptions {
-  std::string camera;  ///< name of an MJCF <camera>; its fovy and the resolution set the intrinsics
-  int width = 640, height = 480;  ///< at most the model's offscreen buffer (<visual><global offwidth offheight>)
+  std::string camera;  ///< name of an MJCF `camera`; its fovy and the resolution set the intrinsics
+  int width = 640, height = 480;  ///< at most the model's offscreen buffer (`visual/global` offwidth, offheight)
   std::vector<int> hidden_geom_groups;  ///< MuJoCo geom groups the camera does not see (collision-only geoms)
   StructuredLightNoise noise;
   std::uint64_t seed = 1;

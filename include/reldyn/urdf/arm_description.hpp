@@ -24,7 +24,7 @@ struct ChainJoint {
   std::string name;       ///< URDF joint name
   std::string child_link; ///< URDF child link name
   JointType type = JointType::fixed;
-  Pose origin;            ///< joint frame in the parent link's frame (URDF <origin>)
+  Pose origin;            ///< joint frame in the parent link's frame (the URDF joint's `origin`)
   Vector3 axis = Vector3::UnitZ();  ///< unit axis in the joint frame
   double lower = 0.0, upper = 0.0, velocity = 0.0, effort = 0.0;  ///< zeros for fixed joints
   BodyInertia child_inertia;        ///< inertial of child_link (zero mass if it has none)
