@@ -25,6 +25,8 @@ reldyn_add_test(test_gravity_hold SOURCES test_gravity_hold.cpp LIBS reldyn_back
 reldyn_add_test(test_fast_arm SOURCES test_fast_arm.cpp LIBS reldyn_fast reldyn_kdl)
 reldyn_add_test(test_no_allocation SOURCES test_no_allocation.cpp
   LIBS reldyn_bench reldyn_allocation_counter)
+# The optimised control cycle against a straightforward implementation of its equations.
+reldyn_add_test(test_cycle_reference SOURCES test_cycle_reference.cpp LIBS reldyn_bench)
 
 # The CLI's contract and error handling, checked from outside with Debian's Python.
 add_test(NAME cli COMMAND /usr/bin/python3 -m pytest -q ${CMAKE_CURRENT_SOURCE_DIR}/cli
