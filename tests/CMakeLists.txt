@@ -28,18 +28,28 @@ reldyn_add_test(test_no_allocation SOURCES test_no_allocation.cpp
 # The optimised control cycle against a straightforward implementation of its equations.
 reldyn_add_test(test_cycle_reference SOURCES test_cycle_reference.cpp LIBS reldyn_bench)
 
-# The CLI's contract and error handling, checked from outside with Debian's Python.
+# The CLI's contract and error handling, checked from outside with Debian's Python; sweeps at
+# scale (parallel cases, kill and resume, failing cases, heat maps) as a test of their own.
 add_test(NAME cli COMMAND /usr/bin/python3 -m pytest -q ${CMAKE_CURRENT_SOURCE_DIR}/cli
+  --ignore=${CMAKE_CURRENT_SOURCE_DIR}/cli/test_sweep_jobs.py
   WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
-set_tests_properties(cli PROPERTIES ENVIRONMENT "RELDYN_CLI=$<TARGET_FILE:reldyn_cli>")
+add_test(NAME cli_sweeps COMMAND /usr/bin/python3 -m pytest -q ${CMAKE_CURRENT_SOURCE_DIR}/cli/test_sweep_jobs.py
+  WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
+set_tests_properties(cli cli_sweeps PROPERTIES ENVIRONMENT "RELDYN_CLI=$<TARGET_FILE:reldyn_cli>")
+set_tests_properties(cli_sweeps PROPERTIES TIMEOUT 300)
 reldyn_add_test(test_controller SOURCES test_controller.cpp LIBS reldyn_control reldyn_backends)
 
-# The Python module against the CLI, from Debian's Python.
+# The Python package against the CLI, from Debian's Python; sweeps on a local Dask cluster
+# (2 worker processes on 127.0.0.1) as a test of their own.
 if(RELDYN_BUILD_PYTHON)
   add_test(NAME python COMMAND /usr/bin/python3 -m pytest -q ${CMAKE_CURRENT_SOURCE_DIR}/python
+    --ignore=${CMAKE_CURRENT_SOURCE_DIR}/python/test_sweep_dask.py
     WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
-  set_tests_properties(python PROPERTIES
+  add_test(NAME python_sweeps COMMAND /usr/bin/python3 -m pytest -q ${CMAKE_CURRENT_SOURCE_DIR}/python/test_sweep_dask.py
+    WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
+  set_tests_properties(python python_sweeps PROPERTIES
     ENVIRONMENT "PYTHONPATH=${CMAKE_BINARY_DIR}/python;RELDYN_CLI=$<TARGET_FILE:reldyn_cli>")
+  set_tests_properties(python_sweeps PROPERTIES TIMEOUT 300)
 endif()
 
 # cmake --install into a temporary prefix, then examples/ built against it as an outside project.
@@ -76,3 +86,15 @@ reldyn_add_test(test_vision SOURCES test_vision.cpp LIBS reldyn_vision)
 reldyn_add_test(test_rgbd_camera SOURCES test_rgbd_sensor.cpp test_rgbd_camera.cpp
   LIBS reldyn_sim reldyn_vision mujoco::mujoco)
 target_include_directories(test_rgbd_camera PRIVATE ${PROJECT_SOURCE_DIR}/src/sim)
+
+# The robot loop (docs/robot.md) against scripted KRCs and a scripted sensor on 127.0.0.1, its
+# configuration loader, and the plant's per-arm commands the emulator relies on.
+reldyn_add_test(test_robot_loop
+  SOURCES robot/test_robot_loop.cpp robot/test_robot_config.cpp robot/test_plant_arm_command.cpp
+  LIBS reldyn_robot reldyn_sim reldyn_allocation_counter)
+target_include_directories(test_robot_loop PRIVATE ${PROJECT_SOURCE_DIR}/src/robot_loop)
+# `reldyn robot` against `reldyn emulate` on 127.0.0.1, end to end (about a minute; timing-sensitive,
+# so alone: RUN_SERIAL). RELDYN_E2E_S=20 runs the issue's full 20 s comparison.
+add_test(NAME robot_emulated COMMAND /usr/bin/python3 -m pytest -q ${CMAKE_CURRENT_SOURCE_DIR}/robot/test_emulated_robot.py
+  WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
+set_tests_properties(robot_emulated PROPERTIES ENVIRONMENT "RELDYN_CLI=$<TARGET_FILE:reldyn_cli>" TIMEOUT 600 RUN_SERIAL ON)
