@@ -133,44 +133,53 @@ class KernelImpl final : public FastArm::Kernel {
  private:
   // Pose, velocity and acceleration at q̈ = 0 of every body, then the tip terms.
   void forward_pass(const Eigen::Ref<const VectorX>& q, const Eigen::Ref<const VectorX>& dq, ArmTerms& out) {
-    Matrix3 R = Matrix3::Identity();
-    Vector3 p = Vector3::Zero(), omega = Vector3::Zero(), alpha = Vector3::Zero(), acc = Vector3::Zero();
+    // The base: at rest, unrotated. Each body reads its parent's state in place (a local copy of
+    // the parent's rotation per body cost a store-forwarding stall per joint).
+    BodyState base;
+    base.rotation.setIdentity();
+    base.position.setZero();
+    base.omega.setZero();
+    base.alpha.setZero();
+    base.acceleration.setZero();
     for (int i = 0; i < dof_; ++i) {
       const Joint& joint = joints_[i];
+      const BodyState& parent = i == 0 ? base : states_[i - 1];
       BodyState& s = states_[i];
-      s.rotation.noalias() = R * joint.rotation;
-      const Vector3 z = s.rotation.col(2);
-      Vector3 delta = R * joint.position;
+      const Matrix3 frame = parent.rotation * joint.rotation;  // the body at q = 0
+      const Vector3 z = frame.col(2);
+      Vector3 delta = parent.rotation * joint.position;
       if (joint.prismatic) {
+        s.rotation = frame;
         delta += q[i] * z;
       } else {
         const double c = std::cos(q[i]), sn = std::sin(q[i]);
-        const Vector3 x = s.rotation.col(0);
-        s.rotation.col(0) = c * x + sn * s.rotation.col(1);
-        s.rotation.col(1) = c * s.rotation.col(1) - sn * x;
+        s.rotation.col(0) = c * frame.col(0) + sn * frame.col(1);
+        s.rotation.col(1) = c * frame.col(1) - sn * frame.col(0);
+        s.rotation.col(2) = z;
       }
-      s.position = p + delta;
+      s.position = parent.position + delta;
       // Rigid transport from the parent's origin: a = a_p + α_p × δ + ω_p × (ω_p × δ).
-      s.acceleration = acc + alpha.cross(delta) + omega.cross(omega.cross(delta));
+      s.acceleration = parent.acceleration + parent.alpha.cross(delta) + parent.omega.cross(parent.omega.cross(delta));
       const Vector3 z_dq = dq[i] * z;
       if (joint.prismatic) {
-        s.omega = omega;
-        s.alpha = alpha;
-        s.acceleration += 2.0 * omega.cross(z_dq);  // Coriolis of the sliding origin
+        s.omega = parent.omega;
+        s.alpha = parent.alpha;
+        s.acceleration += 2.0 * parent.omega.cross(z_dq);  // Coriolis of the sliding origin
         s.s_angular.setZero();
         s.s_linear = z;
       } else {
-        s.omega = omega + z_dq;
-        s.alpha = alpha + omega.cross(z_dq);
+        s.omega = parent.omega + z_dq;
+        s.alpha = parent.alpha + parent.omega.cross(z_dq);
         s.s_angular = z;
         s.s_linear = s.position.cross(z);
       }
-      R = s.rotation;
-      p = s.position;
-      omega = s.omega;
-      alpha = s.alpha;
-      acc = s.acceleration;
     }
+    const BodyState& last = states_[dof_ - 1];
+    const Matrix3& R = last.rotation;
+    const Vector3& p = last.position;
+    const Vector3& omega = last.omega;
+    const Vector3& alpha = last.alpha;
+    const Vector3& acc = last.acceleration;
     const Vector3 delta = R * tip_.position;
     out.tip.rotation.noalias() = R * tip_.rotation;
     out.tip.position = p + delta;
