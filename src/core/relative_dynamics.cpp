@@ -7,9 +7,9 @@
 #include <algorithm>
 #include <cmath>
 #include <string>
-#include <type_traits>
 
 #include "reldyn/core/error.hpp"
+#include "reldyn/core/fixed_size.hpp"
 
 namespace reldyn {
 
@@ -56,28 +56,9 @@ MatrixX pseudoinverse(const MatrixX& m) {
   return svd.matrixV() * inv.asDiagonal() * svd.matrixU().transpose();
 }
 
-// Storage is dynamic (ArmTerms, RelativeData); the kernels below see it through maps whose
-// sizes are compile-time constants for the common 7 + 7 dual arm, so that Eigen unrolls and
-// vectorises the small products, and Dynamic otherwise.
-template <int R, int C>
-using ConstMap = Eigen::Map<const Eigen::Matrix<double, R, C>>;
-template <int R, int C>
-using MutableMap = Eigen::Map<Eigen::Matrix<double, R, C>>;
-
-constexpr int sum_of(int a, int b) { return a == Eigen::Dynamic || b == Eigen::Dynamic ? Eigen::Dynamic : a + b; }
-
-template <int Size>
-using Dim = std::integral_constant<int, Size>;
-
-// Calls f(Dim<nA>, Dim<nB>) with fixed sizes where a specialisation exists.
-template <typename F>
-void with_sizes(int nA, int nB, F&& f) {
-  if (nA == 7 && nB == 7) {
-    f(Dim<7>{}, Dim<7>{});
-  } else {
-    f(Dim<Eigen::Dynamic>{}, Dim<Eigen::Dynamic>{});
-  }
-}
+using fixed_size::ConstMap;
+using fixed_size::MutableMap;
+using fixed_size::sum_of;
 
 // In-place Cholesky A = L Lᵀ on the lower triangle; false unless A is positive definite.
 // Scalar loops: for these sizes they beat Eigen's LLT (blocked, dynamic-size inner products).
@@ -106,6 +87,16 @@ void forward_substitute(const Eigen::MatrixBase<ML>& L, Eigen::MatrixBase<MX> co
   for (Eigen::Index i = 0; i < L.rows(); ++i) {
     for (Eigen::Index k = 0; k < i; ++k) x.row(i) -= L(i, k) * x.row(k);
     x.row(i) /= L(i, i);
+  }
+}
+
+// X ← X L⁻ᵀ for the lower triangle L, column by column (X Lᵀ = B; columns are contiguous).
+template <typename ML, typename MX>
+void forward_substitute_columns(const Eigen::MatrixBase<ML>& L, Eigen::MatrixBase<MX> const& x_) {
+  auto& x = const_cast<Eigen::MatrixBase<MX>&>(x_);
+  for (Eigen::Index i = 0; i < L.rows(); ++i) {
+    for (Eigen::Index k = 0; k < i; ++k) x.col(i) -= L(i, k) * x.col(k);
+    x.col(i) /= L(i, i);
   }
 }
 
@@ -139,8 +130,8 @@ RelativeData::RelativeData(const RelativeModel& model)
       jdot_qdot_identity_wrench(Vector6::Zero()),
       cholesky_A(MatrixX::Zero(model.dof_A(), model.dof_A())),
       cholesky_B(MatrixX::Zero(model.dof_B(), model.dof_B())),
-      half_solved_jt_A(MatrixX6::Zero(model.dof_A(), 6)),
-      half_solved_jt_B(MatrixX6::Zero(model.dof_B(), 6)),
+      half_solved_j_A(Matrix6X::Zero(6, model.dof_A())),
+      half_solved_j_B(Matrix6X::Zero(6, model.dof_B())),
       joint_scratch(VectorX::Zero(model.dof())) {
   op.jacobian = Matrix6X::Zero(6, model.dof());
   op.jdot_qdot.setZero();
@@ -219,7 +210,7 @@ void compute_relative_kinematics(const RelativeModel& model, const ArmTerms& arm
     throw Error("dq has " + std::to_string(dq.size()) + " entries, the dual arm has " +
                 std::to_string(model.dof()) + " joints");
   }
-  with_sizes(model.dof_A(), model.dof_B(), [&](auto a, auto b) {
+  fixed_size::with_arm_sizes(model.dof_A(), model.dof_B(), [&](auto a, auto b) {
     relative_kinematics<decltype(a)::value, decltype(b)::value>(model, arm_A, arm_B, dq, data);
   });
 }
@@ -244,11 +235,12 @@ Matrix6 arm_B_map(const RelativeModel& model, const ArmTerms& arm_A) {
   return d;
 }
 
-// Λ = M⁻¹ from the Cholesky factor of M (lower triangle of `factor`): Λ = L⁻ᵀ L⁻¹ = Wᵀ W.
+// Λ = M⁻¹ from the Cholesky factor of M (lower triangle of `factor`): Λ = L⁻ᵀ L⁻¹ = U Uᵀ with
+// U = L⁻ᵀ, solved column by column.
 void inverse_from_cholesky(const Matrix6& factor, Matrix6& inverse) {
-  Matrix6 W = Matrix6::Identity();
-  forward_substitute(factor, W);
-  inverse.noalias() = W.transpose() * W;
+  Matrix6 U = Matrix6::Identity();
+  forward_substitute_columns(factor, U);
+  inverse.noalias() = U * U.transpose();
 }
 
 // Λ = V diag(1 / max(σ, σ_min)) Vᵀ for Λ⁻¹ = V diag(σ) Vᵀ. Fixed size: no heap.
@@ -303,19 +295,19 @@ void exact_inertia(const Matrix6& inverse_inertia, const OperationalSpaceOptions
   }
 }
 
-// L_i (A_i = L_i L_iᵀ) and L_i⁻¹ J_iᵀ for one arm's block J_i of the task Jacobian.
+// L_i (A_i = L_i L_iᵀ) and Z_i = J_i L_i⁻ᵀ for one arm's block J_i of the task Jacobian.
 template <int Ni, typename JBlock>
 void factor_arm(const ArmTerms& arm, const char* name, const Eigen::MatrixBase<JBlock>& J_i,
-                MatrixX& cholesky, MatrixX6& half_solved_jt) {
+                MatrixX& cholesky, Matrix6X& half_solved_j) {
   const int n = arm.dof();
   MutableMap<Ni, Ni> L(cholesky.data(), n, n);
   L = ConstMap<Ni, Ni>(arm.inertia.data(), n, n);
   if (!cholesky_in_place(L)) {
     throw Error(std::string("joint inertia of arm ") + name + " is not positive definite");
   }
-  MutableMap<Ni, 6> Y(half_solved_jt.data(), n, 6);
-  Y = J_i.transpose();
-  forward_substitute(L, Y);
+  MutableMap<6, Ni> Z(half_solved_j.data(), 6, n);
+  Z = J_i;
+  forward_substitute_columns(L, Z);
 }
 
 template <int NA, int NB>
@@ -330,18 +322,18 @@ void operational_space(const RelativeModel& model, const ArmTerms& arm_A, const 
   J = ConstMap<6, N>(identity ? data.jacobian_identity_wrench.data() : data.jacobian.data(), 6, nA + nB);
   data.op.jdot_qdot = identity ? data.jdot_qdot_identity_wrench : data.jdot_qdot;
 
-  // One Cholesky factorisation per arm; Y_i = L_i⁻¹ J_iᵀ, so that J_i A_i⁻¹ J_iᵀ = Y_iᵀ Y_i.
-  factor_arm<NA>(arm_A, "A", J.template leftCols<NA>(nA), data.cholesky_A, data.half_solved_jt_A);
-  factor_arm<NB>(arm_B, "B", J.template rightCols<NB>(nB), data.cholesky_B, data.half_solved_jt_B);
-  const ConstMap<NA, 6> Y_A(data.half_solved_jt_A.data(), nA, 6);
-  const ConstMap<NB, 6> Y_B(data.half_solved_jt_B.data(), nB, 6);
+  // One Cholesky factorisation per arm; Z_i = J_i L_i⁻ᵀ, so that J_i A_i⁻¹ J_iᵀ = Z_i Z_iᵀ.
+  factor_arm<NA>(arm_A, "A", J.template leftCols<NA>(nA), data.cholesky_A, data.half_solved_j_A);
+  factor_arm<NB>(arm_B, "B", J.template rightCols<NB>(nB), data.cholesky_B, data.half_solved_j_B);
+  const ConstMap<6, NA> Z_A(data.half_solved_j_A.data(), 6, nA);
+  const ConstMap<6, NB> Z_B(data.half_solved_j_B.data(), 6, nB);
 
   if (options.inertia == InertiaFormula::exact) {
     // Inverse inertias of the two arms add (compliances in series); one 6x6 factorisation
     // inverts the sum, and its exact 1-norm condition number is cheap once Λ is formed.
     Matrix6 inverse_inertia;
-    inverse_inertia.noalias() = Y_A.transpose() * Y_A;
-    inverse_inertia.noalias() += Y_B.transpose() * Y_B;
+    inverse_inertia.noalias() = Z_A * Z_A.transpose();
+    inverse_inertia.noalias() += Z_B * Z_B.transpose();
     exact_inertia(inverse_inertia, options, data.op);
   } else {
     paper_relative_inertia(model, arm_A, arm_B, options.jacobian, data.op.inertia);
@@ -349,13 +341,13 @@ void operational_space(const RelativeModel& model, const ArmTerms& arm_A, const 
     data.op.regularised = false;
   }
 
-  // J̄ = A_T⁻¹ Jᵀ Λ = L⁻ᵀ (Y Λ), per arm.
+  // J̄ = A_T⁻¹ Jᵀ Λ = L⁻ᵀ (Zᵀ Λ), per arm.
   if (options.dc_inverse) {
     MutableMap<N, 6> dc(data.op.dc_inverse.data(), nA + nB, 6);
     auto dc_A = dc.template topRows<NA>(nA);
     auto dc_B = dc.template bottomRows<NB>(nB);
-    dc_A.noalias() = Y_A * data.op.inertia;
-    dc_B.noalias() = Y_B * data.op.inertia;
+    dc_A.noalias() = Z_A.transpose() * data.op.inertia;
+    dc_B.noalias() = Z_B.transpose() * data.op.inertia;
     back_substitute(ConstMap<NA, NA>(data.cholesky_A.data(), nA, nA), dc_A);
     back_substitute(ConstMap<NB, NB>(data.cholesky_B.data(), nB, nB), dc_B);
   }
@@ -367,7 +359,7 @@ void compute_operational_space(const RelativeModel& model, const ArmTerms& arm_A
                                const ArmTerms& arm_B, const OperationalSpaceOptions& options,
                                RelativeData& data) {
   check_arm_sizes(model, arm_A, arm_B);
-  with_sizes(model.dof_A(), model.dof_B(), [&](auto a, auto b) {
+  fixed_size::with_arm_sizes(model.dof_A(), model.dof_B(), [&](auto a, auto b) {
     operational_space<decltype(a)::value, decltype(b)::value>(model, arm_A, arm_B, options, data);
   });
 }
@@ -410,12 +402,14 @@ void wrench_torque(const ArmTerms& arm_A, const ArmTerms& arm_B, RelativeData& d
   const int nB = arm_B.dof();
   const ConstMap<6, N> J(data.op.jacobian.data(), 6, nA + nB);
   MutableMap<N, 1> tau(tau_all.data(), nA + nB);
-  tau.noalias() = J.transpose() * wrench;
-  tau.template head<NA>(nA) += ConstMap<NA, 1>(arm_A.coriolis.data(), nA) + ConstMap<NA, 1>(arm_A.gravity.data(), nA);
-  tau.template segment<NB>(nA, nB) += ConstMap<NB, 1>(arm_B.coriolis.data(), nB) + ConstMap<NB, 1>(arm_B.gravity.data(), nB);
-  if (tau0_all.size() == 0) return;
-
-  // Nᵀ τ0 = τ0 − Jᵀ Λ Σ_i J_i A_i⁻¹ τ0_i, with J_i A_i⁻¹ τ0_i = Y_iᵀ (L_i⁻¹ τ0_i).
+  tau.template head<NA>(nA) = ConstMap<NA, 1>(arm_A.coriolis.data(), nA) + ConstMap<NA, 1>(arm_A.gravity.data(), nA);
+  tau.template segment<NB>(nA, nB) = ConstMap<NB, 1>(arm_B.coriolis.data(), nB) + ConstMap<NB, 1>(arm_B.gravity.data(), nB);
+  if (tau0_all.size() == 0) {
+    tau.noalias() += J.transpose() * wrench;
+    return;
+  }
+  // Nᵀ τ0 = τ0 − Jᵀ Λ Σ_i J_i A_i⁻¹ τ0_i, with J_i A_i⁻¹ τ0_i = Z_i (L_i⁻¹ τ0_i); both task-space
+  // parts go through one Jᵀ product: τ = Jᵀ (F − Λ J A_T⁻¹ τ0) + τ0 + h + g.
   const ConstMap<N, 1> tau0(tau0_all.data(), nA + nB);
   MutableMap<N, 1> z(data.joint_scratch.data(), nA + nB);
   z = tau0;
@@ -424,12 +418,12 @@ void wrench_torque(const ArmTerms& arm_A, const ArmTerms& arm_B, RelativeData& d
   forward_substitute(ConstMap<NA, NA>(data.cholesky_A.data(), nA, nA), z_A);
   forward_substitute(ConstMap<NB, NB>(data.cholesky_B.data(), nB, nB), z_B);
   Vector6 task_velocity;  // J A_T⁻¹ τ0
-  task_velocity.noalias() = ConstMap<NA, 6>(data.half_solved_jt_A.data(), nA, 6).transpose() * z_A;
-  task_velocity.noalias() += ConstMap<NB, 6>(data.half_solved_jt_B.data(), nB, 6).transpose() * z_B;
-  Vector6 task_part;
-  task_part.noalias() = data.op.inertia * task_velocity;
+  task_velocity.noalias() = ConstMap<6, NA>(data.half_solved_j_A.data(), 6, nA) * z_A;
+  task_velocity.noalias() += ConstMap<6, NB>(data.half_solved_j_B.data(), 6, nB) * z_B;
+  Vector6 task_part = wrench;
+  task_part.noalias() -= data.op.inertia * task_velocity;
   tau += tau0;
-  tau.noalias() -= J.transpose() * task_part;
+  tau.noalias() += J.transpose() * task_part;
 }
 
 }  // namespace
@@ -446,7 +440,7 @@ void task_wrench_torque(const ArmTerms& arm_A, const ArmTerms& arm_B, RelativeDa
   if (tau0.size() != 0 && tau0.size() != n) {
     throw Error("tau0 has " + std::to_string(tau0.size()) + " entries, expected " + std::to_string(n));
   }
-  with_sizes(arm_A.dof(), arm_B.dof(), [&](auto a, auto b) {
+  fixed_size::with_arm_sizes(arm_A.dof(), arm_B.dof(), [&](auto a, auto b) {
     wrench_torque<decltype(a)::value, decltype(b)::value>(arm_A, arm_B, data, wrench, tau0, tau);
   });
 }

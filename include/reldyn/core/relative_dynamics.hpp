@@ -133,9 +133,9 @@ struct RelativeData {
   OperationalSpaceOptions op_options;
 
   /// Scratch, per arm: the Cholesky factor L_i of A_i = L_i L_iᵀ (lower triangle), the
-  /// half-solved Jacobian L_i⁻¹ (Q_i J_i)ᵀ of op.jacobian, and a joint-space vector.
+  /// half-solved Jacobian (Q_i J_i) L_i⁻ᵀ (6 x n_i) of op.jacobian, and a joint-space vector.
   MatrixX cholesky_A, cholesky_B;
-  MatrixX6 half_solved_jt_A, half_solved_jt_B;
+  Matrix6X half_solved_j_A, half_solved_j_B;
   VectorX joint_scratch;
 };
 
