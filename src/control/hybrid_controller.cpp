@@ -8,6 +8,7 @@
 
 #include "reldyn/control/controller_settings.hpp"
 #include "reldyn/core/error.hpp"
+#include "reldyn/core/fixed_size.hpp"
 
 namespace reldyn {
 
@@ -118,6 +119,50 @@ void add_friction(const HybridControllerConfig& c, const Eigen::Ref<const Vector
   }
 }
 
+// τ0 = A_T (K_q (q_d − q) − D_q q̇) + J_Aᵀ w_A (the absolute task of arm A), on fixed-size views.
+template <int NA, int NB>
+void null_space_torque_sized(const HybridControllerConfig& c, const ArmTerms& arm_A, const ArmTerms& arm_B,
+                             const Vector6& twist_A, const Eigen::Ref<const VectorX>& q_all,
+                             const Eigen::Ref<const VectorX>& dq_all, const AbsoluteTarget* absolute,
+                             HybridControllerData& data) {
+  using fixed_size::ConstMap;
+  using fixed_size::MutableMap;
+  constexpr int N = fixed_size::sum_of(NA, NB);
+  const int nA = arm_A.dof(), nB = arm_B.dof(), n = nA + nB;
+  MutableMap<N, 1> tau0(data.tau0.data(), n);
+  tau0.setZero();
+  if (c.posture_kp.size() == n || c.posture_kd.size() == n) {
+    MutableMap<N, 1> acceleration(data.posture_acceleration.data(), n);
+    acceleration.setZero();
+    if (c.posture_kp.size() == n) {
+      acceleration += ConstMap<N, 1>(c.posture_kp.data(), n).cwiseProduct(ConstMap<N, 1>(data.posture.data(), n) -
+                                                                         ConstMap<N, 1>(q_all.data(), n));
+    }
+    if (c.posture_kd.size() == n) {
+      acceleration -= ConstMap<N, 1>(c.posture_kd.data(), n).cwiseProduct(ConstMap<N, 1>(dq_all.data(), n));
+    }
+    tau0.template head<NA>(nA).noalias() =
+        ConstMap<NA, NA>(arm_A.inertia.data(), nA, nA) * acceleration.template head<NA>(nA);
+    tau0.template segment<NB>(nA, nB).noalias() =
+        ConstMap<NB, NB>(arm_B.inertia.data(), nB, nB) * acceleration.template segment<NB>(nA, nB);
+  }
+  if (c.absolute_task && absolute != nullptr) {
+    Vector6 e;
+    e.head<3>() = absolute->pose.position - arm_A.tip.position;
+    e.tail<3>() = -orientation_error(arm_A.tip.rotation, absolute->pose.rotation);
+    const Vector6 wrench_A = c.absolute_kp.cwiseProduct(e) + c.absolute_kd.cwiseProduct(absolute->velocity - twist_A);
+    tau0.template head<NA>(nA).noalias() += ConstMap<6, NA>(arm_A.jacobian.data(), 6, nA).transpose() * wrench_A;
+  }
+}
+
+void null_space_torque(const HybridControllerConfig& c, const ArmTerms& arm_A, const ArmTerms& arm_B,
+                       const Vector6& twist_A, const Eigen::Ref<const VectorX>& q, const Eigen::Ref<const VectorX>& dq,
+                       const AbsoluteTarget* absolute, HybridControllerData& data) {
+  fixed_size::with_arm_sizes(arm_A.dof(), arm_B.dof(), [&](auto a, auto b) {
+    null_space_torque_sized<decltype(a)::value, decltype(b)::value>(c, arm_A, arm_B, twist_A, q, dq, absolute, data);
+  });
+}
+
 }  // namespace
 
 Vector3 orientation_error(const Matrix3& rotation, const Matrix3& desired) {
@@ -203,8 +248,7 @@ void hybrid_control_step(const HybridControllerModel& model, const ArmTerms& arm
   compute_relative_kinematics(rm, arm_A, arm_B, dq, rel);
   compute_operational_space(rm, arm_A, arm_B, c.op, rel);
   // The velocity consistent with the chosen Jacobian (J'_R q̇ for identity_wrench).
-  Vector6 velocity;
-  velocity.noalias() = rel.op.jacobian * dq;
+  const Vector6& velocity = rel.op.velocity;
 
   // Position/orientation PD (eq. 24).
   data.error.head<3>() = rel.position - target.position;
@@ -245,25 +289,7 @@ void hybrid_control_step(const HybridControllerModel& model, const ArmTerms& arm
   damping_part.noalias() = model.kd_force_matrix() * velocity;
   data.force_command = force_part - damping_part;
 
-  // Null-space torque τ0.
-  data.tau0.setZero();
-  if (c.posture_kp.size() == n || c.posture_kd.size() == n) {
-    data.posture_acceleration.setZero();
-    if (c.posture_kp.size() == n) data.posture_acceleration.noalias() += c.posture_kp.cwiseProduct(data.posture - q);
-    if (c.posture_kd.size() == n) data.posture_acceleration.noalias() -= c.posture_kd.cwiseProduct(dq);
-    data.tau0.head(nA).noalias() = arm_A.inertia * data.posture_acceleration.head(nA);
-    data.tau0.tail(rm.dof_B()).noalias() = arm_B.inertia * data.posture_acceleration.tail(rm.dof_B());
-  }
-  if (c.absolute_task && absolute != nullptr) {
-    Vector6 twist_A;
-    twist_A.noalias() = arm_A.jacobian * dq.head(nA);
-    Vector6 e;
-    e.head<3>() = absolute->pose.position - arm_A.tip.position;
-    e.tail<3>() = -orientation_error(arm_A.tip.rotation, absolute->pose.rotation);
-    const Vector6 wrench_A = c.absolute_kp.cwiseProduct(e) +
-                             c.absolute_kd.cwiseProduct(absolute->velocity - twist_A);
-    data.tau0.head(nA).noalias() += arm_A.jacobian.transpose() * wrench_A;
-  }
+  null_space_torque(c, arm_A, arm_B, rel.tip_twist_A, q, dq, absolute, data);
 
   // Composition and torques.
   const Matrix6& omega = model.selection();

@@ -62,6 +62,8 @@ using fixed_size::sum_of;
 
 // In-place Cholesky A = L Lᵀ on the lower triangle; false unless A is positive definite.
 // Scalar loops: for these sizes they beat Eigen's LLT (blocked, dynamic-size inner products).
+// The column below the diagonal is scaled by one reciprocal: a division per entry kept the
+// divider busy on the critical path (sqrt → divisions → next column).
 template <typename M>
 bool cholesky_in_place(Eigen::MatrixBase<M> const& a_) {
   auto& a = const_cast<Eigen::MatrixBase<M>&>(a_);
@@ -71,10 +73,11 @@ bool cholesky_in_place(Eigen::MatrixBase<M> const& a_) {
     for (Eigen::Index k = 0; k < j; ++k) d -= a(j, k) * a(j, k);
     if (!(d > 0.0)) return false;
     a(j, j) = std::sqrt(d);
+    const double reciprocal = 1.0 / a(j, j);
     for (Eigen::Index i = j + 1; i < n; ++i) {
       double s = a(i, j);
       for (Eigen::Index k = 0; k < j; ++k) s -= a(i, k) * a(j, k);
-      a(i, j) = s / a(j, j);
+      a(i, j) = s * reciprocal;
     }
   }
   return true;
@@ -96,7 +99,7 @@ void forward_substitute_columns(const Eigen::MatrixBase<ML>& L, Eigen::MatrixBas
   auto& x = const_cast<Eigen::MatrixBase<MX>&>(x_);
   for (Eigen::Index i = 0; i < L.rows(); ++i) {
     for (Eigen::Index k = 0; k < i; ++k) x.col(i) -= L(i, k) * x.col(k);
-    x.col(i) /= L(i, i);
+    x.col(i) *= 1.0 / L(i, i);
   }
 }
 
@@ -124,6 +127,9 @@ RelativeData::RelativeData(const RelativeModel& model)
     : position(Vector3::Zero()),
       rotation(Matrix3::Identity()),
       velocity(Vector6::Zero()),
+      velocity_identity_wrench(Vector6::Zero()),
+      tip_twist_A(Vector6::Zero()),
+      tip_twist_B(Vector6::Zero()),
       jacobian(Matrix6X::Zero(6, model.dof())),
       jacobian_identity_wrench(Matrix6X::Zero(6, model.dof())),
       jdot_qdot(Vector6::Zero()),
@@ -135,6 +141,7 @@ RelativeData::RelativeData(const RelativeModel& model)
       joint_scratch(VectorX::Zero(model.dof())) {
   op.jacobian = Matrix6X::Zero(6, model.dof());
   op.jdot_qdot.setZero();
+  op.velocity.setZero();
   op.inertia.setZero();
   op.dc_inverse = MatrixX6::Zero(model.dof(), 6);
 }
@@ -170,19 +177,23 @@ void relative_kinematics(const RelativeModel& model, const ArmTerms& arm_A, cons
   apply_minus_psi(data.position, false, JA);
   apply_minus_psi(data.position, true, J_identity.template leftCols<NA>(nA));
 
-  data.velocity.noalias() = J * dq;
-
   // Drift J̇_R q̇ (docs/relative-dynamics.md): with ω = R_Aᵀ ω_A and v_A2 = R_Aᵀ v_A,
   //   Q̇_A J_A q̇_A = [v_R × ω + ω × v_A2; 0],   Q̇'_A J_A q̇_A = [ω × v_A2; 0],
   //   Q̇_B J_B q̇_B = −[ω × (R_24 v_B); ω × (R_24 ω_B)],
   // plus Q_A (J̇q̇)_A + Q_B (J̇q̇)_B.
-  Vector6 twist_A, twist_B;
+  Vector6& twist_A = data.tip_twist_A;
+  Vector6& twist_B = data.tip_twist_B;
   twist_A.noalias() = J_A * dq.template head<NA>(nA);
   twist_B.noalias() = J_B * dq.template segment<NB>(nA, nB);
   const Vector3 omega = R_A_t * twist_A.tail<3>();
   const Vector3 v_A2 = R_A_t * twist_A.head<3>();
   const Vector3 v_B2 = R_24 * twist_B.head<3>();
   const Vector3 w_B2 = R_24 * twist_B.tail<3>();
+  // J_R q̇ = Q_A twist_A + Q_B twist_B, from the rotated twists (not a 6 x n product).
+  data.velocity.head<3>() = v_B2 - v_A2 + data.position.cross(omega);
+  data.velocity.tail<3>() = w_B2 - omega;
+  data.velocity_identity_wrench.head<3>() = v_B2 - v_A2;
+  data.velocity_identity_wrench.tail<3>() = data.velocity.tail<3>();
   const Vector3 v_R = data.velocity.head<3>();
 
   Vector6 acc_A;  // Q_A (J̇q̇)_A, via the same −Ψ rotation as the Jacobian
@@ -295,19 +306,24 @@ void exact_inertia(const Matrix6& inverse_inertia, const OperationalSpaceOptions
   }
 }
 
-// L_i (A_i = L_i L_iᵀ) and Z_i = J_i L_i⁻ᵀ for one arm's block J_i of the task Jacobian.
-template <int Ni, typename JBlock>
-void factor_arm(const ArmTerms& arm, const char* name, const Eigen::MatrixBase<JBlock>& J_i,
-                MatrixX& cholesky, Matrix6X& half_solved_j) {
+// L_i of A_i = L_i L_iᵀ for one arm.
+template <int Ni>
+void factor_arm(const ArmTerms& arm, const char* name, MatrixX& cholesky) {
   const int n = arm.dof();
   MutableMap<Ni, Ni> L(cholesky.data(), n, n);
   L = ConstMap<Ni, Ni>(arm.inertia.data(), n, n);
   if (!cholesky_in_place(L)) {
     throw Error(std::string("joint inertia of arm ") + name + " is not positive definite");
   }
+}
+
+// Z_i = J_i L_i⁻ᵀ for one arm's block J_i of the task Jacobian.
+template <int Ni, typename JBlock>
+void half_solve(const MatrixX& cholesky, const Eigen::MatrixBase<JBlock>& J_i, Matrix6X& half_solved_j) {
+  const int n = static_cast<int>(cholesky.rows());
   MutableMap<6, Ni> Z(half_solved_j.data(), 6, n);
   Z = J_i;
-  forward_substitute_columns(L, Z);
+  forward_substitute_columns(ConstMap<Ni, Ni>(cholesky.data(), n, n), Z);
 }
 
 template <int NA, int NB>
@@ -321,10 +337,15 @@ void operational_space(const RelativeModel& model, const ArmTerms& arm_A, const 
   MutableMap<6, N> J(data.op.jacobian.data(), 6, nA + nB);
   J = ConstMap<6, N>(identity ? data.jacobian_identity_wrench.data() : data.jacobian.data(), 6, nA + nB);
   data.op.jdot_qdot = identity ? data.jdot_qdot_identity_wrench : data.jdot_qdot;
+  data.op.velocity = identity ? data.velocity_identity_wrench : data.velocity;
 
   // One Cholesky factorisation per arm; Z_i = J_i L_i⁻ᵀ, so that J_i A_i⁻¹ J_iᵀ = Z_i Z_iᵀ.
-  factor_arm<NA>(arm_A, "A", J.template leftCols<NA>(nA), data.cholesky_A, data.half_solved_j_A);
-  factor_arm<NB>(arm_B, "B", J.template rightCols<NB>(nB), data.cholesky_B, data.half_solved_j_B);
+  // Both factorisations first: they are independent chains of square roots and divisions that
+  // the core overlaps when they are next to each other.
+  factor_arm<NA>(arm_A, "A", data.cholesky_A);
+  factor_arm<NB>(arm_B, "B", data.cholesky_B);
+  half_solve<NA>(data.cholesky_A, J.template leftCols<NA>(nA), data.half_solved_j_A);
+  half_solve<NB>(data.cholesky_B, J.template rightCols<NB>(nB), data.half_solved_j_B);
   const ConstMap<6, NA> Z_A(data.half_solved_j_A.data(), 6, nA);
   const ConstMap<6, NB> Z_B(data.half_solved_j_B.data(), 6, nB);
 

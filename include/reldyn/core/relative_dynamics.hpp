@@ -99,6 +99,7 @@ class RelativeModel {
 struct OperationalSpaceMatrices {
   Matrix6X jacobian;     ///< J (6 x n): J_R or J'_R, per OperationalSpaceOptions::jacobian
   Vector6 jdot_qdot;     ///< J̇ q̇ of that Jacobian
+  Vector6 velocity;      ///< J q̇ of that Jacobian
   Matrix6 inertia;       ///< Λ (6 x 6), per OperationalSpaceOptions::inertia
   MatrixX6 dc_inverse;   ///< J̄ = A_T⁻¹ Jᵀ Λ (n x 6), the dynamically consistent inverse (eq. 8)
   /// Exact inertia: the 1-norm condition number ‖Λ⁻¹‖₁ ‖Λ‖₁ of the model's own (unregularised)
@@ -123,6 +124,8 @@ struct RelativeData {
   Vector3 position;                    ///< 2p3, in {2}
   Matrix3 rotation;                    ///< 2R3
   Vector6 velocity;                    ///< J_R q̇ = [d/dt 2p3; ω_23], in {2}
+  Vector6 velocity_identity_wrench;    ///< J'_R q̇
+  Vector6 tip_twist_A, tip_twist_B;    ///< J_i q̇_i: each tip's twist [v; ω] in its own base frame
   Matrix6X jacobian;                   ///< J_R = [Q_A J_A, Q_B J_B] (6 x n)
   Matrix6X jacobian_identity_wrench;   ///< J'_R (Ψ = I)
   Vector6 jdot_qdot;                   ///< J̇_R q̇
@@ -139,7 +142,8 @@ struct RelativeData {
   VectorX joint_scratch;
 };
 
-/// Fills position, rotation, velocity, both Jacobians and both drift terms. dq = [q̇_A; q̇_B].
+/// Fills position, rotation, both velocities, both Jacobians, both drift terms and the tips'
+/// twists. dq = [q̇_A; q̇_B].
 void compute_relative_kinematics(const RelativeModel& model, const ArmTerms& arm_A,
                                  const ArmTerms& arm_B, const Eigen::Ref<const VectorX>& dq,
                                  RelativeData& data);
