@@ -68,6 +68,7 @@ void check_vector(const char* name, const Eigen::Ref<const VectorX>& v, const Ar
         << info.tip_link << "' has " << dof << " joints";
     throw Error(msg.str());
   }
+  if (v.allFinite()) return;  // the per-cycle path; the loop below only names the entry
   for (Eigen::Index i = 0; i < v.size(); ++i) {
     if (!std::isfinite(v[i])) {
       std::ostringstream msg;

@@ -89,7 +89,7 @@ void forward_substitute(const Eigen::MatrixBase<ML>& L, Eigen::MatrixBase<MX> co
   auto& x = const_cast<Eigen::MatrixBase<MX>&>(x_);
   for (Eigen::Index i = 0; i < L.rows(); ++i) {
     for (Eigen::Index k = 0; k < i; ++k) x.row(i) -= L(i, k) * x.row(k);
-    x.row(i) /= L(i, i);
+    x.row(i) *= 1.0 / L(i, i);  // the reciprocal does not depend on x: off the critical path
   }
 }
 
@@ -109,7 +109,7 @@ void back_substitute(const Eigen::MatrixBase<ML>& L, Eigen::MatrixBase<MX> const
   auto& x = const_cast<Eigen::MatrixBase<MX>&>(x_);
   for (Eigen::Index i = L.rows() - 1; i >= 0; --i) {
     for (Eigen::Index k = i + 1; k < L.rows(); ++k) x.row(i) -= L(k, i) * x.row(k);
-    x.row(i) /= L(i, i);
+    x.row(i) *= 1.0 / L(i, i);
   }
 }
 
@@ -168,14 +168,22 @@ void relative_kinematics(const RelativeModel& model, const ArmTerms& arm_A, cons
   data.position.noalias() = R_A_t * (p_14 + R_14 * arm_B.tip.position - arm_A.tip.position);
   data.rotation.noalias() = R_24 * arm_B.tip.rotation;
 
-  // J_R = [Q_A J_A, Q_B J_B] and J'_R, sharing the rotated blocks.
-  auto JA = J.template leftCols<NA>(nA);
-  auto JB = J.template rightCols<NB>(nB);
-  rotate_halves(R_A_t, J_A, JA);
-  rotate_halves(R_24, J_B, JB);
-  J_identity = J;
-  apply_minus_psi(data.position, false, JA);
-  apply_minus_psi(data.position, true, J_identity.template leftCols<NA>(nA));
+  // J_R = [Q_A J_A, Q_B J_B] and J'_R in one pass over the columns, sharing the rotated blocks:
+  // with a = R_Aᵀ J_lin, b = R_Aᵀ J_ang, Q_A J = −Ψ [a; b] = [p × b − a; −b] (J'_R: [−a; −b]).
+  const Vector3& p = data.position;
+  for (int c = 0; c < nA; ++c) {
+    const Vector3 a = R_A_t * J_A.col(c).template head<3>();
+    const Vector3 b = R_A_t * J_A.col(c).template tail<3>();
+    J.col(c).template head<3>() = p.cross(b) - a;
+    J.col(c).template tail<3>() = -b;
+    J_identity.col(c).template head<3>() = -a;
+    J_identity.col(c).template tail<3>() = -b;
+  }
+  for (int c = 0; c < nB; ++c) {
+    J.col(nA + c).template head<3>() = R_24 * J_B.col(c).template head<3>();
+    J.col(nA + c).template tail<3>() = R_24 * J_B.col(c).template tail<3>();
+  }
+  J_identity.template rightCols<NB>(nB) = J.template rightCols<NB>(nB);
 
   // Drift J̇_R q̇ (docs/relative-dynamics.md): with ω = R_Aᵀ ω_A and v_A2 = R_Aᵀ v_A,
   //   Q̇_A J_A q̇_A = [v_R × ω + ω × v_A2; 0],   Q̇'_A J_A q̇_A = [ω × v_A2; 0],
