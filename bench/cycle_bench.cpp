@@ -98,6 +98,22 @@ HybridControllerConfig bench_controller_config(const DualArm& dual_arm) {
   return c;
 }
 
+HybridControllerConfig bench_drive_model_config(const DualArmSetup& setup, const DualArm& dual_arm) {
+  if (!setup.arm_A.has_drive || !setup.arm_B.has_drive) {
+    throw Error("bench: " + setup.path + " has no drive block for both arms");
+  }
+  const auto both = [](const VectorX& a, const VectorX& b) {
+    VectorX v(a.size() + b.size());
+    v << a, b;
+    return v;
+  };
+  HybridControllerConfig c = bench_controller_config(dual_arm);
+  c.joint_armature = both(setup.arm_A.drive.apparent_armature(), setup.arm_B.drive.apparent_armature());
+  c.joint_viscous = both(setup.arm_A.drive.viscous, setup.arm_B.drive.viscous);
+  c.joint_coulomb = both(setup.arm_A.drive.coulomb, setup.arm_B.drive.coulomb);
+  return c;
+}
+
 std::vector<CycleInput> bench_inputs(DualArm& dual_arm, int count) {
   std::mt19937 rng(20240);
   std::uniform_real_distribution<double> unit(-1.0, 1.0);
@@ -155,13 +171,15 @@ BenchResult run_bench(const BenchConfig& config) {
   const Vector6 u = Vector6::Constant(0.5);
   const VectorX tau0 = VectorX::Constant(n, 1.0);
 
+  const auto cycle_case = [&inputs](const std::string& name, HybridController* controller) {
+    return Case{name, [&inputs, controller](int s) {
+                  const CycleInput& in = inputs[static_cast<std::size_t>(s)];
+                  controller->step(in.q, in.dq, in.ft, in.target, &in.absolute);
+                }, {}};
+  };
   std::vector<Case> cycle, model_cycle;
   for (std::size_t k = 0; k < backends.size(); ++k) {
-    HybridController* controller = backends[k].controller.get();
-    cycle.push_back({kBackends[k].name, [&inputs, controller](int s) {
-                       const CycleInput& in = inputs[static_cast<std::size_t>(s)];
-                       controller->step(in.q, in.dq, in.ft, in.target, &in.absolute);
-                     }, {}});
+    cycle.push_back(cycle_case(kBackends[k].name, backends[k].controller.get()));
     DualArm* dual = backends[k].dual_arm.get();
     DualArmData* data = backends[k].data.get();
     model_cycle.push_back({kBackends[k].name, [&, dual, data](int s) {
@@ -169,6 +187,16 @@ BenchResult run_bench(const BenchConfig& config) {
                              dual->compute(in.q, in.dq, OperationalSpaceOptions{}, *data);
                              relative_torque(data->arm_A, data->arm_B, data->relative, u, tau0, tau);
                            }, {}});
+  }
+
+  // The drive trains in the controller's model (fast backend).
+  const bool has_drives = setup.arm_A.has_drive && setup.arm_B.has_drive;
+  std::unique_ptr<HybridController> drive_controller;
+  if (has_drives) {
+    drive_controller = std::make_unique<HybridController>(make_dual_arm(setup, ArmBackend::fast),
+                                                          bench_drive_model_config(setup, reference));
+    drive_controller->reset(inputs.front().q);
+    cycle.push_back(cycle_case("reldyn_drive_model", drive_controller.get()));
   }
 
   // Stages, on one workspace fed by the fast backend's terms of the same state.

@@ -13,6 +13,7 @@
 
 #include "reldyn/control/hybrid_controller.hpp"
 #include "reldyn/core/dual_arm.hpp"
+#include "reldyn/setup/dual_arm_setup.hpp"
 
 namespace reldyn::bench {
 
@@ -37,7 +38,9 @@ struct NamedTiming {
 struct BenchResult {
   BenchConfig config;
   // HybridController::step (both arms' terms, relative model, hybrid law, null space,
-  // saturation) per backend: "reldyn" (fast backend), "kdl", "mujoco".
+  // saturation) per backend: "reldyn" (fast backend), "kdl", "mujoco"; then, when the setup has
+  // both arms' drive trains, "reldyn_drive_model": the fast cycle with the drives in the model
+  // (bench_drive_model_config).
   std::vector<NamedTiming> cycle;
   // The model cycle of the reference measurements: DualArm::compute (terms, J_R, Λ_R, J̄) and
   // relative_torque with a null-space torque, per backend.
@@ -60,6 +63,12 @@ struct CycleInput {
 // the task z axis), posture PD and absolute task of arm A in the null space, torque limits from
 // the URDFs; J̄ is not formed (the torques do not need it).
 HybridControllerConfig bench_controller_config(const DualArm& dual_arm);
+
+// The benchmark controller with the drive trains in its model, as the scenarios' configurations
+// with model_drive_inertia: nominal and model_friction: nominal: the rotors' apparent inertia
+// B/(1 + K_T) on A's diagonal (joint_armature), viscous and Coulomb friction compensated. The
+// setup must give both arms' drive blocks.
+HybridControllerConfig bench_drive_model_config(const DualArmSetup& setup, const DualArm& dual_arm);
 
 // `count` seeded random states inside 0.8 of the joint limits, at which the relative task is
 // regular, with targets near the current relative pose.
