@@ -27,6 +27,24 @@ Matrix6 axis_matrix(const Matrix3& R, const Vector6& k) {
   return T.transpose() * k.asDiagonal() * T;
 }
 
+// M v for a block-diagonal M = [M_p 0; 0 M_o]: every 6x6 matrix of the law (gains, selection,
+// task rotation) is one by construction (axis_matrix, block_rotation), so the zero blocks are
+// skipped: two 3x3 products instead of a 6x6 one, the same sums without the zero terms.
+Vector6 blocks_times(const Matrix6& M, const Vector6& v) {
+  Vector6 out;
+  out.head<3>().noalias() = M.topLeftCorner<3, 3>() * v.head<3>();
+  out.tail<3>().noalias() = M.bottomRightCorner<3, 3>() * v.tail<3>();
+  return out;
+}
+
+// Mᵀ v for the same block-diagonal M.
+Vector6 blocks_transpose_times(const Matrix6& M, const Vector6& v) {
+  Vector6 out;
+  out.head<3>().noalias() = M.topLeftCorner<3, 3>().transpose() * v.head<3>();
+  out.tail<3>().noalias() = M.bottomRightCorner<3, 3>().transpose() * v.tail<3>();
+  return out;
+}
+
 }  // namespace
 
 HybridControllerModel::HybridControllerModel(const RelativeModel& relative,
@@ -253,8 +271,8 @@ void hybrid_control_step(const HybridControllerModel& model, const ArmTerms& arm
   // Position/orientation PD (eq. 24).
   data.error.head<3>() = rel.position - target.position;
   data.error.tail<3>() = orientation_error(rel.rotation, target.rotation);
-  data.position_command.noalias() = target.acceleration - model.kv_matrix() * (velocity - target.velocity);
-  data.position_command.noalias() -= model.kp_matrix() * data.error;
+  data.position_command = target.acceleration - blocks_times(model.kv_matrix(), velocity - target.velocity) -
+                          blocks_times(model.kp_matrix(), data.error);
 
   // Force PI (eq. 25) with anti-windup: per task axis, |K_iF ∫| <= integral_limit, and the
   // integral is frozen while the torques saturate.
@@ -270,7 +288,7 @@ void hybrid_control_step(const HybridControllerModel& model, const ArmTerms& arm
   const Matrix6& T = model.task_rotation6();
   Vector6 integral_term = Vector6::Zero();  // in task coordinates
   {
-    const Vector6 error_task = T * force_error;
+    const Vector6 error_task = blocks_times(T, force_error);
     for (int i = 0; i < 6; ++i) {
       const double ki = c.ki_force(i);
       if (ki <= 0.0) {
@@ -283,41 +301,33 @@ void hybrid_control_step(const HybridControllerModel& model, const ArmTerms& arm
       integral_term(i) = ki * data.force_integral(i);
     }
   }
-  Vector6 force_part = target.wrench - model.kp_force_matrix() * force_error;
-  force_part.noalias() -= T.transpose() * integral_term;
-  Vector6 damping_part;
-  damping_part.noalias() = model.kd_force_matrix() * velocity;
+  const Vector6 force_part = target.wrench - blocks_times(model.kp_force_matrix(), force_error) -
+                             blocks_transpose_times(T, integral_term);
+  const Vector6 damping_part = blocks_times(model.kd_force_matrix(), velocity);
   data.force_command = force_part - damping_part;
 
   null_space_torque(c, arm_A, arm_B, rel.tip_twist_A, q, dq, absolute, data);
 
-  // Composition and torques.
+  // Composition and torques: Ω selects the motion axes, Ω̄ = I − Ω the force axes.
   const Matrix6& omega = model.selection();
-  const Matrix6 omega_bar = Matrix6::Identity() - omega;
+  const auto motion_axes = [&omega](const Vector6& v) { return blocks_times(omega, v); };
+  const auto force_axes = [&omega](const Vector6& v) -> Vector6 { return v - blocks_times(omega, v); };
   if (c.force_law == ForceLaw::paper) {
-    Vector6 u;
-    u.noalias() = omega * data.position_command;
-    u.noalias() += omega_bar * data.force_command;
+    const Vector6 u = motion_axes(data.position_command) + force_axes(data.force_command);
     data.task_wrench.noalias() = rel.op.inertia * (u - rel.op.jdot_qdot);
   } else if (c.force_law == ForceLaw::unified_projected) {
     // Motion part only on motion axes; the force axes get the force command (damping scaled by Λ).
-    Vector6 u;
-    u.noalias() = omega * data.position_command;
-    u -= rel.op.jdot_qdot;
+    const Vector6 u = motion_axes(data.position_command) - rel.op.jdot_qdot;
     Vector6 motion;
     motion.noalias() = rel.op.inertia * u;
     Vector6 damping_wrench;
-    damping_wrench.noalias() = rel.op.inertia * (omega_bar * damping_part);
+    damping_wrench.noalias() = rel.op.inertia * force_axes(damping_part);
     data.force_command = force_part - damping_wrench;
-    data.task_wrench.noalias() = omega * motion;
-    data.task_wrench.noalias() += omega_bar * data.force_command;
+    data.task_wrench = motion_axes(motion) + force_axes(data.force_command);
   } else {
-    Vector6 u;
-    u.noalias() = omega * data.position_command;
-    u.noalias() -= omega_bar * damping_part;
-    u -= rel.op.jdot_qdot;
+    const Vector6 u = motion_axes(data.position_command) - force_axes(damping_part) - rel.op.jdot_qdot;
     data.task_wrench.noalias() = rel.op.inertia * u;
-    data.task_wrench.noalias() += omega_bar * force_part;
+    data.task_wrench += force_axes(force_part);
   }
   task_wrench_torque(arm_A, arm_B, rel, data.task_wrench, data.tau0, data.tau_requested);
   if (!c.coriolis) {
