@@ -23,20 +23,12 @@ void rotate_halves(const Matrix3& R, const Eigen::MatrixBase<In>& in, Eigen::Mat
   out.template bottomRows<3>().noalias() = R * in.template bottomRows<3>();
 }
 
-// Q_A J (eq. 2) with a = R_Aᵀ J_lin, b = R_Aᵀ J_ang already in `out`:
-// −Ψ [a; b] = [−a + p × b; −b], or [−a; −b] for Ψ = I.
-template <typename Out>
-void apply_minus_psi(const Vector3& p, bool identity_wrench, Eigen::MatrixBase<Out> const& out_) {
-  auto& out = const_cast<Eigen::MatrixBase<Out>&>(out_);
-  for (Eigen::Index c = 0; c < out.cols(); ++c) {
-    const Vector3 b = out.col(c).template tail<3>();
-    if (identity_wrench) {
-      out.col(c).template head<3>() = -out.col(c).template head<3>();
-    } else {
-      out.col(c).template head<3>() = p.cross(b) - out.col(c).template head<3>();
-    }
-    out.col(c).template tail<3>() = -b;
-  }
+// Q_A x (eq. 2) for x = [a; b] already rotated by R_Aᵀ: −Ψ [a; b] = [p × b − a; −b].
+Vector6 minus_psi(const Vector3& p, const Vector6& x) {
+  Vector6 out;
+  out.head<3>() = p.cross(x.tail<3>()) - x.head<3>();
+  out.tail<3>() = -x.tail<3>();
+  return out;
 }
 
 void check_arm_sizes(const RelativeModel& model, const ArmTerms& arm_A, const ArmTerms& arm_B) {
@@ -204,10 +196,10 @@ void relative_kinematics(const RelativeModel& model, const ArmTerms& arm_A, cons
   data.velocity_identity_wrench.tail<3>() = data.velocity.tail<3>();
   const Vector3 v_R = data.velocity.head<3>();
 
-  Vector6 acc_A;  // Q_A (J̇q̇)_A, via the same −Ψ rotation as the Jacobian
-  rotate_halves(R_A_t, arm_A.jdot_qdot, acc_A);
-  Vector6 acc_A_identity = -acc_A;
-  apply_minus_psi(data.position, false, acc_A);
+  Vector6 rotated_A;  // R_Aᵀ (J̇q̇)_A, both halves
+  rotate_halves(R_A_t, arm_A.jdot_qdot, rotated_A);
+  const Vector6 acc_A = minus_psi(data.position, rotated_A);  // Q_A (J̇q̇)_A
+  const Vector6 acc_A_identity = -rotated_A;
   Vector6 acc_B;
   rotate_halves(R_24, arm_B.jdot_qdot, acc_B);
   acc_B.head<3>() -= omega.cross(v_B2);
