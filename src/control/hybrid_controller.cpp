@@ -8,6 +8,7 @@
 
 #include "reldyn/control/controller_settings.hpp"
 #include "reldyn/core/error.hpp"
+#include "reldyn/core/fixed_size.hpp"
 
 namespace reldyn {
 
@@ -24,6 +25,24 @@ Matrix6 block_rotation(const Matrix3& R) {
 Matrix6 axis_matrix(const Matrix3& R, const Vector6& k) {
   const Matrix6 T = block_rotation(R);
   return T.transpose() * k.asDiagonal() * T;
+}
+
+// M v for a block-diagonal M = [M_p 0; 0 M_o]: every 6x6 matrix of the law (gains, selection,
+// task rotation) is one by construction (axis_matrix, block_rotation), so the zero blocks are
+// skipped: two 3x3 products instead of a 6x6 one, the same sums without the zero terms.
+Vector6 blocks_times(const Matrix6& M, const Vector6& v) {
+  Vector6 out;
+  out.head<3>().noalias() = M.topLeftCorner<3, 3>() * v.head<3>();
+  out.tail<3>().noalias() = M.bottomRightCorner<3, 3>() * v.tail<3>();
+  return out;
+}
+
+// Mᵀ v for the same block-diagonal M.
+Vector6 blocks_transpose_times(const Matrix6& M, const Vector6& v) {
+  Vector6 out;
+  out.head<3>().noalias() = M.topLeftCorner<3, 3>().transpose() * v.head<3>();
+  out.tail<3>().noalias() = M.bottomRightCorner<3, 3>().transpose() * v.tail<3>();
+  return out;
 }
 
 }  // namespace
@@ -118,6 +137,50 @@ void add_friction(const HybridControllerConfig& c, const Eigen::Ref<const Vector
   }
 }
 
+// τ0 = A_T (K_q (q_d − q) − D_q q̇) + J_Aᵀ w_A (the absolute task of arm A), on fixed-size views.
+template <int NA, int NB>
+void null_space_torque_sized(const HybridControllerConfig& c, const ArmTerms& arm_A, const ArmTerms& arm_B,
+                             const Vector6& twist_A, const Eigen::Ref<const VectorX>& q_all,
+                             const Eigen::Ref<const VectorX>& dq_all, const AbsoluteTarget* absolute,
+                             HybridControllerData& data) {
+  using fixed_size::ConstMap;
+  using fixed_size::MutableMap;
+  constexpr int N = fixed_size::sum_of(NA, NB);
+  const int nA = arm_A.dof(), nB = arm_B.dof(), n = nA + nB;
+  MutableMap<N, 1> tau0(data.tau0.data(), n);
+  tau0.setZero();
+  if (c.posture_kp.size() == n || c.posture_kd.size() == n) {
+    MutableMap<N, 1> acceleration(data.posture_acceleration.data(), n);
+    acceleration.setZero();
+    if (c.posture_kp.size() == n) {
+      acceleration += ConstMap<N, 1>(c.posture_kp.data(), n).cwiseProduct(ConstMap<N, 1>(data.posture.data(), n) -
+                                                                         ConstMap<N, 1>(q_all.data(), n));
+    }
+    if (c.posture_kd.size() == n) {
+      acceleration -= ConstMap<N, 1>(c.posture_kd.data(), n).cwiseProduct(ConstMap<N, 1>(dq_all.data(), n));
+    }
+    tau0.template head<NA>(nA).noalias() =
+        ConstMap<NA, NA>(arm_A.inertia.data(), nA, nA) * acceleration.template head<NA>(nA);
+    tau0.template segment<NB>(nA, nB).noalias() =
+        ConstMap<NB, NB>(arm_B.inertia.data(), nB, nB) * acceleration.template segment<NB>(nA, nB);
+  }
+  if (c.absolute_task && absolute != nullptr) {
+    Vector6 e;
+    e.head<3>() = absolute->pose.position - arm_A.tip.position;
+    e.tail<3>() = -orientation_error(arm_A.tip.rotation, absolute->pose.rotation);
+    const Vector6 wrench_A = c.absolute_kp.cwiseProduct(e) + c.absolute_kd.cwiseProduct(absolute->velocity - twist_A);
+    tau0.template head<NA>(nA).noalias() += ConstMap<6, NA>(arm_A.jacobian.data(), 6, nA).transpose() * wrench_A;
+  }
+}
+
+void null_space_torque(const HybridControllerConfig& c, const ArmTerms& arm_A, const ArmTerms& arm_B,
+                       const Vector6& twist_A, const Eigen::Ref<const VectorX>& q, const Eigen::Ref<const VectorX>& dq,
+                       const AbsoluteTarget* absolute, HybridControllerData& data) {
+  fixed_size::with_arm_sizes(arm_A.dof(), arm_B.dof(), [&](auto a, auto b) {
+    null_space_torque_sized<decltype(a)::value, decltype(b)::value>(c, arm_A, arm_B, twist_A, q, dq, absolute, data);
+  });
+}
+
 }  // namespace
 
 Vector3 orientation_error(const Matrix3& rotation, const Matrix3& desired) {
@@ -203,14 +266,13 @@ void hybrid_control_step(const HybridControllerModel& model, const ArmTerms& arm
   compute_relative_kinematics(rm, arm_A, arm_B, dq, rel);
   compute_operational_space(rm, arm_A, arm_B, c.op, rel);
   // The velocity consistent with the chosen Jacobian (J'_R q̇ for identity_wrench).
-  Vector6 velocity;
-  velocity.noalias() = rel.op.jacobian * dq;
+  const Vector6& velocity = rel.op.velocity;
 
   // Position/orientation PD (eq. 24).
   data.error.head<3>() = rel.position - target.position;
   data.error.tail<3>() = orientation_error(rel.rotation, target.rotation);
-  data.position_command.noalias() = target.acceleration - model.kv_matrix() * (velocity - target.velocity);
-  data.position_command.noalias() -= model.kp_matrix() * data.error;
+  data.position_command = target.acceleration - blocks_times(model.kv_matrix(), velocity - target.velocity) -
+                          blocks_times(model.kp_matrix(), data.error);
 
   // Force PI (eq. 25) with anti-windup: per task axis, |K_iF ∫| <= integral_limit, and the
   // integral is frozen while the torques saturate.
@@ -226,7 +288,7 @@ void hybrid_control_step(const HybridControllerModel& model, const ArmTerms& arm
   const Matrix6& T = model.task_rotation6();
   Vector6 integral_term = Vector6::Zero();  // in task coordinates
   {
-    const Vector6 error_task = T * force_error;
+    const Vector6 error_task = blocks_times(T, force_error);
     for (int i = 0; i < 6; ++i) {
       const double ki = c.ki_force(i);
       if (ki <= 0.0) {
@@ -239,59 +301,33 @@ void hybrid_control_step(const HybridControllerModel& model, const ArmTerms& arm
       integral_term(i) = ki * data.force_integral(i);
     }
   }
-  Vector6 force_part = target.wrench - model.kp_force_matrix() * force_error;
-  force_part.noalias() -= T.transpose() * integral_term;
-  Vector6 damping_part;
-  damping_part.noalias() = model.kd_force_matrix() * velocity;
+  const Vector6 force_part = target.wrench - blocks_times(model.kp_force_matrix(), force_error) -
+                             blocks_transpose_times(T, integral_term);
+  const Vector6 damping_part = blocks_times(model.kd_force_matrix(), velocity);
   data.force_command = force_part - damping_part;
 
-  // Null-space torque τ0.
-  data.tau0.setZero();
-  if (c.posture_kp.size() == n || c.posture_kd.size() == n) {
-    data.posture_acceleration.setZero();
-    if (c.posture_kp.size() == n) data.posture_acceleration.noalias() += c.posture_kp.cwiseProduct(data.posture - q);
-    if (c.posture_kd.size() == n) data.posture_acceleration.noalias() -= c.posture_kd.cwiseProduct(dq);
-    data.tau0.head(nA).noalias() = arm_A.inertia * data.posture_acceleration.head(nA);
-    data.tau0.tail(rm.dof_B()).noalias() = arm_B.inertia * data.posture_acceleration.tail(rm.dof_B());
-  }
-  if (c.absolute_task && absolute != nullptr) {
-    Vector6 twist_A;
-    twist_A.noalias() = arm_A.jacobian * dq.head(nA);
-    Vector6 e;
-    e.head<3>() = absolute->pose.position - arm_A.tip.position;
-    e.tail<3>() = -orientation_error(arm_A.tip.rotation, absolute->pose.rotation);
-    const Vector6 wrench_A = c.absolute_kp.cwiseProduct(e) +
-                             c.absolute_kd.cwiseProduct(absolute->velocity - twist_A);
-    data.tau0.head(nA).noalias() += arm_A.jacobian.transpose() * wrench_A;
-  }
+  null_space_torque(c, arm_A, arm_B, rel.tip_twist_A, q, dq, absolute, data);
 
-  // Composition and torques.
+  // Composition and torques: Ω selects the motion axes, Ω̄ = I − Ω the force axes.
   const Matrix6& omega = model.selection();
-  const Matrix6 omega_bar = Matrix6::Identity() - omega;
+  const auto motion_axes = [&omega](const Vector6& v) { return blocks_times(omega, v); };
+  const auto force_axes = [&omega](const Vector6& v) -> Vector6 { return v - blocks_times(omega, v); };
   if (c.force_law == ForceLaw::paper) {
-    Vector6 u;
-    u.noalias() = omega * data.position_command;
-    u.noalias() += omega_bar * data.force_command;
+    const Vector6 u = motion_axes(data.position_command) + force_axes(data.force_command);
     data.task_wrench.noalias() = rel.op.inertia * (u - rel.op.jdot_qdot);
   } else if (c.force_law == ForceLaw::unified_projected) {
     // Motion part only on motion axes; the force axes get the force command (damping scaled by Λ).
-    Vector6 u;
-    u.noalias() = omega * data.position_command;
-    u -= rel.op.jdot_qdot;
+    const Vector6 u = motion_axes(data.position_command) - rel.op.jdot_qdot;
     Vector6 motion;
     motion.noalias() = rel.op.inertia * u;
     Vector6 damping_wrench;
-    damping_wrench.noalias() = rel.op.inertia * (omega_bar * damping_part);
+    damping_wrench.noalias() = rel.op.inertia * force_axes(damping_part);
     data.force_command = force_part - damping_wrench;
-    data.task_wrench.noalias() = omega * motion;
-    data.task_wrench.noalias() += omega_bar * data.force_command;
+    data.task_wrench = motion_axes(motion) + force_axes(data.force_command);
   } else {
-    Vector6 u;
-    u.noalias() = omega * data.position_command;
-    u.noalias() -= omega_bar * damping_part;
-    u -= rel.op.jdot_qdot;
+    const Vector6 u = motion_axes(data.position_command) - force_axes(damping_part) - rel.op.jdot_qdot;
     data.task_wrench.noalias() = rel.op.inertia * u;
-    data.task_wrench.noalias() += omega_bar * force_part;
+    data.task_wrench += force_axes(force_part);
   }
   task_wrench_torque(arm_A, arm_B, rel, data.task_wrench, data.tau0, data.tau_requested);
   if (!c.coriolis) {
