@@ -91,6 +91,22 @@ configurations:
     posture_kp: 25        # 1/s² (× each arm's joint inertia)
     posture_kd: 10        # 1/s
     absolute_task: false
+  # The same at 1 kHz (1 kHz gains).
+  hand_guided_1khz:
+    jacobian: relative
+    inertia: exact
+    force_law: unified
+    ft_bias: true
+    model_drive_inertia: nominal
+    kp: [4000, 0, 4000, 4000, 4000, 4000]
+    kv: [126, 0, 126, 126, 126, 126]
+    kp_force: [0, 0.2, 0, 0, 0, 0]
+    ki_force: [0, 5, 0, 0, 0, 0]
+    kd_force: [0, 30, 0, 0, 0, 0]
+    integral_limit: [0, 10, 0, 0, 0, 0]
+    posture_kp: 25
+    posture_kd: 10
+    absolute_task: false
   # Ours before the drive train: the default with nothing of the drives modelled, for the ideal
   # plant (runs with drive: false, and the robustness sweep of the controller's model and sensors).
   default_ideal:
@@ -172,6 +188,7 @@ runs:
   - {configuration: default, rate_hz: 125, disturbance: [none, horizontal, vertical, both_nullspace, by_hand]}
   - {configuration: default_1khz, rate_hz: 1000, disturbance: [none, horizontal, vertical, both_nullspace, by_hand]}
   - {configuration: hand_guided, rate_hz: 125, disturbance: by_hand}
+  - {configuration: hand_guided_1khz, rate_hz: 1000, disturbance: by_hand}
   - {configuration: paper, rate_hz: 125, disturbance: [none, horizontal, vertical, both_nullspace]}
   # The ablation at 125 Hz (docs/paper-reexamined.md): eq. 17 or the exact Λ_R × the paper's or
   # the unified force law, on the drive-train plant and on the ideal plant.
