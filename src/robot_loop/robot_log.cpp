@@ -2,62 +2,50 @@
 
 #include <cstddef>
 
+#include "reldyn/core/component_names.hpp"
+
 namespace reldyn::robot {
 
 namespace {
 
-enum class Names { scalar, joints, xyz, twist };
+constexpr int kArmDof = 7;  // the LWR's joints (RobotLogRecord holds 2 x 7)
 
 struct Column {
   const char* name;
-  Names names;
-  std::size_t count;
+  Components names;
   double (*value)(const RobotLogRecord&, std::size_t);
 };
 
 // The one table of the log's columns.
 const Column kColumns[] = {
-    {"t", Names::scalar, 1, [](const RobotLogRecord& r, std::size_t) { return r.t; }},
-    {"task_t", Names::scalar, 1, [](const RobotLogRecord& r, std::size_t) { return r.task_t; }},
-    {"arm", Names::scalar, 1, [](const RobotLogRecord& r, std::size_t) { return double(r.arm); }},
-    {"state", Names::scalar, 1, [](const RobotLogRecord& r, std::size_t) { return double(r.state); }},
-    {"sequence", Names::scalar, 1, [](const RobotLogRecord& r, std::size_t) { return double(r.sequence); }},
-    {"quality_A", Names::scalar, 1, [](const RobotLogRecord& r, std::size_t) { return double(r.quality[0]); }},
-    {"quality_B", Names::scalar, 1, [](const RobotLogRecord& r, std::size_t) { return double(r.quality[1]); }},
-    {"answer_latency_us", Names::scalar, 1, [](const RobotLogRecord& r, std::size_t) { return double(r.answer_latency_us); }},
-    {"compute_us", Names::scalar, 1, [](const RobotLogRecord& r, std::size_t) { return double(r.compute_us); }},
-    {"other_age_ms", Names::scalar, 1, [](const RobotLogRecord& r, std::size_t) { return double(r.other_age_ms); }},
-    {"ft_age_ms", Names::scalar, 1, [](const RobotLogRecord& r, std::size_t) { return double(r.ft_age_ms); }},
-    {"q", Names::joints, 14, [](const RobotLogRecord& r, std::size_t i) { return r.q[i]; }},
-    {"dq", Names::joints, 14, [](const RobotLogRecord& r, std::size_t i) { return r.dq[i]; }},
-    {"tau_controller", Names::joints, 14, [](const RobotLogRecord& r, std::size_t i) { return r.tau_controller[i]; }},
-    {"tau_sent", Names::joints, 14, [](const RobotLogRecord& r, std::size_t i) { return r.tau_sent[i]; }},
-    {"f_rel", Names::twist, 6, [](const RobotLogRecord& r, std::size_t i) { return r.f_rel[i]; }},
-    {"f_rel_d", Names::twist, 6, [](const RobotLogRecord& r, std::size_t i) { return r.f_rel_d[i]; }},
-    {"p_rel", Names::xyz, 3, [](const RobotLogRecord& r, std::size_t i) { return r.p_rel[i]; }},
-    {"p_rel_d", Names::xyz, 3, [](const RobotLogRecord& r, std::size_t i) { return r.p_rel_d[i]; }},
-    {"ft_raw", Names::twist, 6, [](const RobotLogRecord& r, std::size_t i) { return r.ft_raw[i]; }},
+    {"t", Components::scalar, [](const RobotLogRecord& r, std::size_t) { return r.t; }},
+    {"task_t", Components::scalar, [](const RobotLogRecord& r, std::size_t) { return r.task_t; }},
+    {"arm", Components::scalar, [](const RobotLogRecord& r, std::size_t) { return double(r.arm); }},
+    {"state", Components::scalar, [](const RobotLogRecord& r, std::size_t) { return double(r.state); }},
+    {"sequence", Components::scalar, [](const RobotLogRecord& r, std::size_t) { return double(r.sequence); }},
+    {"quality_A", Components::scalar, [](const RobotLogRecord& r, std::size_t) { return double(r.quality[0]); }},
+    {"quality_B", Components::scalar, [](const RobotLogRecord& r, std::size_t) { return double(r.quality[1]); }},
+    {"answer_latency_us", Components::scalar, [](const RobotLogRecord& r, std::size_t) { return double(r.answer_latency_us); }},
+    {"compute_us", Components::scalar, [](const RobotLogRecord& r, std::size_t) { return double(r.compute_us); }},
+    {"other_age_ms", Components::scalar, [](const RobotLogRecord& r, std::size_t) { return double(r.other_age_ms); }},
+    {"ft_age_ms", Components::scalar, [](const RobotLogRecord& r, std::size_t) { return double(r.ft_age_ms); }},
+    {"q", Components::joints, [](const RobotLogRecord& r, std::size_t i) { return r.q[i]; }},
+    {"dq", Components::joints, [](const RobotLogRecord& r, std::size_t i) { return r.dq[i]; }},
+    {"tau_controller", Components::joints, [](const RobotLogRecord& r, std::size_t i) { return r.tau_controller[i]; }},
+    {"tau_sent", Components::joints, [](const RobotLogRecord& r, std::size_t i) { return r.tau_sent[i]; }},
+    {"f_rel", Components::twist, [](const RobotLogRecord& r, std::size_t i) { return r.f_rel[i]; }},
+    {"f_rel_d", Components::twist, [](const RobotLogRecord& r, std::size_t i) { return r.f_rel_d[i]; }},
+    {"p_rel", Components::xyz, [](const RobotLogRecord& r, std::size_t i) { return r.p_rel[i]; }},
+    {"p_rel_d", Components::xyz, [](const RobotLogRecord& r, std::size_t i) { return r.p_rel_d[i]; }},
+    {"ft_raw", Components::twist, [](const RobotLogRecord& r, std::size_t i) { return r.ft_raw[i]; }},
 };
-
-std::string column_name(const Column& c, std::size_t i) {
-  static const char* const kXyz[] = {"x", "y", "z"};
-  static const char* const kTwist[] = {"x", "y", "z", "rx", "ry", "rz"};
-  const std::string n = c.name;
-  switch (c.names) {
-    case Names::scalar: return n;
-    case Names::joints: return n + (i < 7 ? "_A" : "_B") + std::to_string(i % 7 + 1);
-    case Names::xyz: return n + "_" + kXyz[i];
-    case Names::twist: return n + "_" + kTwist[i];
-  }
-  return n;
-}
 
 }  // namespace
 
 std::string robot_log_header() {
   std::string header;
   for (const Column& c : kColumns) {
-    for (std::size_t i = 0; i < c.count; ++i) header += (header.empty() ? "" : ",") + column_name(c, i);
+    for (const std::string& name : component_names(c.name, c.names, kArmDof, kArmDof)) header += (header.empty() ? "" : ",") + name;
   }
   return header;
 }
@@ -65,7 +53,8 @@ std::string robot_log_header() {
 void write_robot_log_row(std::FILE* file, const RobotLogRecord& record) {
   bool first = true;
   for (const Column& c : kColumns) {
-    for (std::size_t i = 0; i < c.count; ++i) {
+    const auto count = static_cast<std::size_t>(component_count(c.names, kArmDof, kArmDof));
+    for (std::size_t i = 0; i < count; ++i) {
       std::fprintf(file, first ? "%.9g" : ",%.9g", c.value(record, i));
       first = false;
     }

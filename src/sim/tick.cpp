@@ -1,14 +1,14 @@
 #include "tick.hpp"
 
+#include "reldyn/core/component_names.hpp"
+
 namespace reldyn::sim {
 
 namespace {
 
-enum class Names { scalar, joints, xyz, twist };
-
 struct Column {
   const char* name;
-  Names names;
+  Components names;
   void (*append)(const Tick&, std::vector<double>&);
 };
 
@@ -19,28 +19,28 @@ void append(std::vector<double>& out, const V& v) {
 
 // The one table of the log's columns.
 const Column kColumns[] = {
-    {"t", Names::scalar, [](const Tick& t, std::vector<double>& v) { v.push_back(t.t); }},
-    {"q", Names::joints, [](const Tick& t, std::vector<double>& v) { append(v, t.q); }},
-    {"dq", Names::joints, [](const Tick& t, std::vector<double>& v) { append(v, t.dq); }},
-    {"tau", Names::joints, [](const Tick& t, std::vector<double>& v) { append(v, t.tau); }},
-    {"p_rel", Names::xyz, [](const Tick& t, std::vector<double>& v) { append(v, t.p_rel); }},
-    {"p_rel_d", Names::xyz, [](const Tick& t, std::vector<double>& v) { append(v, t.p_rel_d); }},
-    {"rot_rel", Names::xyz, [](const Tick& t, std::vector<double>& v) { append(v, t.rot_rel); }},
-    {"rot_err", Names::xyz, [](const Tick& t, std::vector<double>& v) { append(v, t.rot_err); }},
-    {"v_rel", Names::twist, [](const Tick& t, std::vector<double>& v) { append(v, t.v_rel); }},
-    {"v_rel_d", Names::twist, [](const Tick& t, std::vector<double>& v) { append(v, t.v_rel_d); }},
-    {"f_rel", Names::twist, [](const Tick& t, std::vector<double>& v) { append(v, t.f_rel); }},
-    {"f_rel_d", Names::twist, [](const Tick& t, std::vector<double>& v) { append(v, t.f_rel_d); }},
-    {"f_contact_axis", Names::scalar, [](const Tick& t, std::vector<double>& v) { v.push_back(t.f_contact_axis); }},
-    {"contact", Names::scalar, [](const Tick& t, std::vector<double>& v) { v.push_back(t.contact ? 1.0 : 0.0); }},
-    {"normal_force", Names::scalar, [](const Tick& t, std::vector<double>& v) { v.push_back(t.normal_force); }},
-    {"ref", Names::xyz, [](const Tick& t, std::vector<double>& v) { append(v, t.reference); }},
-    {"door_A_angle", Names::scalar, [](const Tick& t, std::vector<double>& v) { v.push_back(t.door_A); }},
-    {"max_torque_ratio", Names::scalar, [](const Tick& t, std::vector<double>& v) { v.push_back(t.max_torque_ratio); }},
-    {"lambda_condition", Names::scalar, [](const Tick& t, std::vector<double>& v) { v.push_back(t.condition_number); }},
-    {"door_B_angle", Names::scalar, [](const Tick& t, std::vector<double>& v) { v.push_back(t.door_B); }},
-    {"tool", Names::xyz, [](const Tick& t, std::vector<double>& v) { append(v, t.tool); }},
-    {"phase", Names::scalar, [](const Tick& t, std::vector<double>& v) { v.push_back(t.phase); }},
+    {"t", Components::scalar, [](const Tick& t, std::vector<double>& v) { v.push_back(t.t); }},
+    {"q", Components::joints, [](const Tick& t, std::vector<double>& v) { append(v, t.q); }},
+    {"dq", Components::joints, [](const Tick& t, std::vector<double>& v) { append(v, t.dq); }},
+    {"tau", Components::joints, [](const Tick& t, std::vector<double>& v) { append(v, t.tau); }},
+    {"p_rel", Components::xyz, [](const Tick& t, std::vector<double>& v) { append(v, t.p_rel); }},
+    {"p_rel_d", Components::xyz, [](const Tick& t, std::vector<double>& v) { append(v, t.p_rel_d); }},
+    {"rot_rel", Components::xyz, [](const Tick& t, std::vector<double>& v) { append(v, t.rot_rel); }},
+    {"rot_err", Components::xyz, [](const Tick& t, std::vector<double>& v) { append(v, t.rot_err); }},
+    {"v_rel", Components::twist, [](const Tick& t, std::vector<double>& v) { append(v, t.v_rel); }},
+    {"v_rel_d", Components::twist, [](const Tick& t, std::vector<double>& v) { append(v, t.v_rel_d); }},
+    {"f_rel", Components::twist, [](const Tick& t, std::vector<double>& v) { append(v, t.f_rel); }},
+    {"f_rel_d", Components::twist, [](const Tick& t, std::vector<double>& v) { append(v, t.f_rel_d); }},
+    {"f_contact_axis", Components::scalar, [](const Tick& t, std::vector<double>& v) { v.push_back(t.f_contact_axis); }},
+    {"contact", Components::scalar, [](const Tick& t, std::vector<double>& v) { v.push_back(t.contact ? 1.0 : 0.0); }},
+    {"normal_force", Components::scalar, [](const Tick& t, std::vector<double>& v) { v.push_back(t.normal_force); }},
+    {"ref", Components::xyz, [](const Tick& t, std::vector<double>& v) { append(v, t.reference); }},
+    {"door_A_angle", Components::scalar, [](const Tick& t, std::vector<double>& v) { v.push_back(t.door_A); }},
+    {"max_torque_ratio", Components::scalar, [](const Tick& t, std::vector<double>& v) { v.push_back(t.max_torque_ratio); }},
+    {"lambda_condition", Components::scalar, [](const Tick& t, std::vector<double>& v) { v.push_back(t.condition_number); }},
+    {"door_B_angle", Components::scalar, [](const Tick& t, std::vector<double>& v) { v.push_back(t.door_B); }},
+    {"tool", Components::xyz, [](const Tick& t, std::vector<double>& v) { append(v, t.tool); }},
+    {"phase", Components::scalar, [](const Tick& t, std::vector<double>& v) { v.push_back(t.phase); }},
 };
 
 }  // namespace
@@ -55,20 +55,7 @@ Tick::Tick(int nA, int nB)
 std::vector<std::string> log_columns(const Tick& tick) {
   std::vector<std::string> names;
   for (const Column& c : kColumns) {
-    const std::string n = c.name;
-    switch (c.names) {
-      case Names::scalar: names.push_back(n); break;
-      case Names::joints:
-        for (int i = 0; i < tick.dof_A; ++i) names.push_back(n + "_A" + std::to_string(i + 1));
-        for (int i = 0; i < tick.dof_B; ++i) names.push_back(n + "_B" + std::to_string(i + 1));
-        break;
-      case Names::xyz:
-        for (const char* a : {"x", "y", "z"}) names.push_back(n + "_" + a);
-        break;
-      case Names::twist:
-        for (const char* a : {"x", "y", "z", "rx", "ry", "rz"}) names.push_back(n + "_" + a);
-        break;
-    }
+    for (std::string& n : component_names(c.name, c.names, tick.dof_A, tick.dof_B)) names.push_back(std::move(n));
   }
   return names;
 }

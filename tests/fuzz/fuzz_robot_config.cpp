@@ -1,16 +1,14 @@
 // libFuzzer target: the robot configuration loader (reldyn::robot::load_robot_config) on
 // arbitrary bytes. Same contract as fuzz_scenario.cpp: a RobotConfig or one-line reldyn::Error,
 // nothing else escapes. The loader does not open the scenario, so the input is the whole input.
-#include <unistd.h>
-
 #include <cmath>
 #include <cstdint>
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
-#include <fstream>
 #include <string>
 
+#include "loader_fuzzing.hpp"
 #include "reldyn/core/error.hpp"
 #include "reldyn/robot/robot_config.hpp"
 
@@ -23,18 +21,12 @@ bool positive(double v) { return std::isfinite(v) && v > 0; }
 }  // namespace
 
 extern "C" int LLVMFuzzerInitialize(int*, char***) {
-  const std::filesystem::path dir =
-      std::filesystem::path("/dev/shm") / ("reldyn-fuzz-robot-config-" + std::to_string(::getpid()));
-  std::filesystem::create_directories(dir);
-  g_input = (dir / "robot.yaml").string();
+  g_input = (reldyn::fuzzing::private_folder("robot-config") / "robot.yaml").string();
   return 0;
 }
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
-  {
-    std::ofstream out(g_input, std::ios::binary | std::ios::trunc);
-    out.write(reinterpret_cast<const char*>(data), static_cast<std::streamsize>(size));
-  }
+  reldyn::fuzzing::write_input(g_input, data, size);
   try {
     const reldyn::robot::RobotConfig c = reldyn::robot::load_robot_config(g_input);
     // A loaded configuration must be usable as far as its numbers go.
@@ -51,11 +43,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
       std::abort();
     }
   } catch (const reldyn::Error& e) {
-    const std::string m = e.what();
-    if (m.empty() || m.find('\n') != std::string::npos || m.find('\r') != std::string::npos) {
-      std::fprintf(stderr, "reldyn::Error message is not one non-empty line: [%s]\n", m.c_str());
-      std::abort();
-    }
+    reldyn::fuzzing::one_line_or_abort(e.what());
   }
   return 0;
 }

@@ -8,15 +8,13 @@
 // The input is written to a file in a private directory under /dev/shm that also holds
 // symlinks to the repository's models, so that seeds naming lwr4_gripper.urdf etc. reach the
 // whole loader. Build and run: docs/reliability.md.
-#include <unistd.h>
-
 #include <cstdint>
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
-#include <fstream>
 #include <string>
 
+#include "loader_fuzzing.hpp"
 #include "reldyn/core/error.hpp"
 #include "reldyn/backends/arm_backend.hpp"
 
@@ -26,18 +24,10 @@ namespace fs = std::filesystem;
 
 std::string g_input;  // the file every input is written to
 
-void one_line_or_abort(const std::string& message) {
-  if (message.empty() || message.find('\n') != std::string::npos || message.find('\r') != std::string::npos) {
-    std::fprintf(stderr, "reldyn::Error message is not one non-empty line: [%s]\n", message.c_str());
-    std::abort();
-  }
-}
-
 }  // namespace
 
 extern "C" int LLVMFuzzerInitialize(int*, char***) {
-  const fs::path dir = fs::path("/dev/shm") / ("reldyn-fuzz-setup-" + std::to_string(::getpid()));
-  fs::create_directories(dir);
+  const fs::path dir = reldyn::fuzzing::private_folder("setup");
   for (const auto& entry : fs::directory_iterator(fs::path(RELDYN_SOURCE_DIR) / "models")) {
     if (entry.path().extension() != ".urdf") continue;
     std::error_code ec;
@@ -48,10 +38,7 @@ extern "C" int LLVMFuzzerInitialize(int*, char***) {
 }
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
-  {
-    std::ofstream out(g_input, std::ios::binary | std::ios::trunc);
-    out.write(reinterpret_cast<const char*>(data), static_cast<std::streamsize>(size));
-  }
+  reldyn::fuzzing::write_input(g_input, data, size);
   try {
     const reldyn::DualArmSetup setup = reldyn::load_dual_arm_setup(g_input);
     // A loaded setup must be usable: finite poses and gravity.
@@ -61,7 +48,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
       std::abort();
     }
   } catch (const reldyn::Error& e) {
-    one_line_or_abort(e.what());
+    reldyn::fuzzing::one_line_or_abort(e.what());
   }
   return 0;
 }
