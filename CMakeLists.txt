@@ -12,6 +12,18 @@ endif()
 set(CMAKE_CXX_FLAGS_RELEASE "-O3 -DNDEBUG")
 
 option(RELDYN_BUILD_TESTS "Build the GoogleTest suite" ON)
+# The building machine's instruction set (AVX2/AVX-512, FMA) for every target: the control cycle
+# runs about a sixth faster (docs/performance.md), but the build then runs only on CPUs like
+# this one, so it is off by default. Eigen's alignment stays at 16 bytes either way
+# (src/core/CMakeLists.txt), so code built without the flag can still use these libraries.
+option(RELDYN_NATIVE_ARCH "Compile for the building machine's CPU (-march=native)" OFF)
+if(RELDYN_NATIVE_ARCH)
+  add_compile_options(-march=native)
+  # GCC 12's own AVX-512 headers trip its -Wmaybe-uninitialized inside Eigen (GCC bug 105593).
+  if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU" AND CMAKE_CXX_COMPILER_VERSION VERSION_LESS 13)
+    add_compile_options(-Wno-maybe-uninitialized)
+  endif()
+endif()
 option(RELDYN_BUILD_PYTHON "Build the Python module (pybind11, Debian's /usr/bin/python3)" ON)
 # libFuzzer targets for the file loaders (tests/fuzz, docs/reliability.md): clang only, in a
 # build directory of its own; every target is then built with ASan + UBSan.

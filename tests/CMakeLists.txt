@@ -35,7 +35,8 @@ add_test(NAME cli COMMAND /usr/bin/python3 -m pytest -q ${CMAKE_CURRENT_SOURCE_D
   WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
 add_test(NAME cli_sweeps COMMAND /usr/bin/python3 -m pytest -q ${CMAKE_CURRENT_SOURCE_DIR}/cli/test_sweep_jobs.py
   WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
-set_tests_properties(cli cli_sweeps PROPERTIES ENVIRONMENT "RELDYN_CLI=$<TARGET_FILE:reldyn_cli>")
+set_tests_properties(cli cli_sweeps PROPERTIES ENVIRONMENT
+  "RELDYN_CLI=$<TARGET_FILE:reldyn_cli>;RELDYN_NATIVE_ARCH=$<BOOL:${RELDYN_NATIVE_ARCH}>")
 set_tests_properties(cli_sweeps PROPERTIES TIMEOUT 300)
 reldyn_add_test(test_controller SOURCES test_controller.cpp LIBS reldyn_control reldyn_backends)
 
@@ -48,7 +49,7 @@ if(RELDYN_BUILD_PYTHON)
   add_test(NAME python_sweeps COMMAND /usr/bin/python3 -m pytest -q ${CMAKE_CURRENT_SOURCE_DIR}/python/test_sweep_dask.py
     WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
   set_tests_properties(python python_sweeps PROPERTIES
-    ENVIRONMENT "PYTHONPATH=${CMAKE_BINARY_DIR}/python;RELDYN_CLI=$<TARGET_FILE:reldyn_cli>")
+    ENVIRONMENT "PYTHONPATH=${CMAKE_BINARY_DIR}/python;RELDYN_CLI=$<TARGET_FILE:reldyn_cli>;RELDYN_NATIVE_ARCH=$<BOOL:${RELDYN_NATIVE_ARCH}>")
   set_tests_properties(python_sweeps PROPERTIES TIMEOUT 300)
 endif()
 

@@ -1,8 +1,19 @@
 # core: Eigen only.
 add_library(reldyn_core
   arm_model.cpp
+  build_info.cpp
   relative_dynamics.cpp
   dual_arm.cpp)
 target_include_directories(reldyn_core PUBLIC
   $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/include> $<INSTALL_INTERFACE:include>)
 target_link_libraries(reldyn_core PUBLIC Eigen3::Eigen PRIVATE reldyn_warnings)
+# Eigen's alignment follows the widest vector the compiler may use (16 bytes with SSE2, 32 with
+# AVX, 64 with AVX-512): for fixed-size members, which changes the layout of every struct holding
+# them, and for heap blocks, which above 16 bytes come from its own allocator instead of malloc,
+# so that a block allocated on one side and freed on the other corrupts the heap. One setting for
+# reldyn and everything built against it keeps both the same whatever the -march of either
+# (RELDYN_NATIVE_ARCH; tests/install builds its consumer without it): 16 bytes, and malloc, which
+# returns 16-byte aligned blocks on the 64-bit platforms reldyn builds on. Wider loads are then
+# unaligned ones.
+target_compile_definitions(reldyn_core PUBLIC
+  EIGEN_MAX_ALIGN_BYTES=16 EIGEN_MAX_STATIC_ALIGN_BYTES=16 EIGEN_MALLOC_ALREADY_ALIGNED=1)

@@ -6,40 +6,27 @@ import json
 import os
 import signal
 import subprocess
+import sys
 import time
 from pathlib import Path
 
 import pytest
 
 ROOT = Path(__file__).resolve().parents[2]
+sys.path.insert(0, str(ROOT / "tests"))
+from sweep_cases import CASES, same_case, sweep_file as small_sweep_file  # noqa: E402
+
 CLI = os.environ.get("RELDYN_CLI", str(ROOT / "build" / "bin" / "reldyn"))
-CASES = 8
-WALL_CLOCK = {"realtime_factor"}  # the only values allowed to differ between runs
 
 
 def sweep_file(folder):
-    path = folder / "small.yaml"
-    path.write_text(f"""sweep: small
-scenario: {ROOT / 'scenarios' / 'chain_cleaning.yaml'}
-configuration: default
-duration_s: 0.5
-settle_s: 0.2
-grid:
-  link_mass_error: [-0.2, 0.2]
-  ft_noise_N: [0.0, 0.5]
-  rate_hz: [125, 1000]
-""")
-    return path
+    return small_sweep_file(folder, ROOT)
 
 
 def sweep(*args, env=None, cores=None):
     """`reldyn sweep ARGS`, on the given set of cores if any."""
     return subprocess.run([CLI, "sweep", *map(str, args)], cwd=ROOT, capture_output=True, text=True, timeout=120,
                           env={**os.environ, **(env or {})}, preexec_fn=cores and (lambda: os.sched_setaffinity(0, cores)))
-
-
-def without_wall_clock(case):
-    return {k: v for k, v in case.items() if k not in WALL_CLOCK}
 
 
 def journal(out):
@@ -54,7 +41,7 @@ def assert_same_sweep(out, reference):
     assert settings(got) == settings(want)
     assert [c["index"] for c in got["cases"]] == list(range(CASES))
     for g, w in zip(got["cases"], want["cases"]):
-        assert without_wall_clock(g) == without_wall_clock(w), g["name"]
+        assert same_case(g, w), g["name"]
 
 
 @pytest.fixture(scope="module")
@@ -70,7 +57,7 @@ def test_results_do_not_depend_on_jobs(tmp_path, reference):
     r = sweep(sweep_file(tmp_path), "--out", tmp_path / "out", "--jobs", 1, "--no-plots")
     assert r.returncode == 0, r.stderr
     assert "8 of 8 cases to run, 1 at a time" in r.stdout
-    assert_same_sweep(tmp_path / "out", reference)  # bit for bit: == on every float
+    assert_same_sweep(tmp_path / "out", reference)  # bit for bit: == on every float (sweep_cases.same_case)
     header, records = journal(reference)
     assert header["cases"] == CASES and header["sweep"] == "small" and len(records) == CASES
     result = json.loads((reference / "sweep.json").read_text())
@@ -150,7 +137,7 @@ def test_crashing_and_hanging_cases_are_recorded_as_failed(tmp_path, reference):
             assert c["failed"] and not c["meets_target"] and errors[c["index"]] in c["error"], c
             assert c["name"] == want[c["index"]]["name"] and "force_rms_error_N" not in c
         else:
-            assert without_wall_clock(c) == without_wall_clock(want[c["index"]])
+            assert same_case(c, want[c["index"]])
     assert r.stdout.count("  failed: ") == 3 and "timed out after 10 s" in r.stdout
 
     r = sweep(file, "--out", out, "--jobs", 2, "--no-plots")  # a rerun keeps them

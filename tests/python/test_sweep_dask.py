@@ -15,40 +15,19 @@ import reldyn
 import reldyn.sweep
 
 ROOT = Path(__file__).resolve().parents[2]
+sys.path.insert(0, str(ROOT / "tests"))
+from sweep_cases import CASES, cases_of, same_case, same_cases, sweep_file  # noqa: E402
+
 CLI = os.environ.get("RELDYN_CLI", str(ROOT / "build" / "bin" / "reldyn"))
-CASES = 8
 # distributed 2022.12 on Debian's tornado
 pytestmark = pytest.mark.filterwarnings("ignore:make_current is deprecated:DeprecationWarning")
-
-
-def sweep_file(folder):
-    path = folder / "small.yaml"
-    path.write_text(f"""sweep: small
-scenario: {ROOT / 'scenarios' / 'chain_cleaning.yaml'}
-configuration: default
-duration_s: 0.5
-settle_s: 0.2
-grid:
-  link_mass_error: [-0.2, 0.2]
-  ft_noise_N: [0.0, 0.5]
-  rate_hz: [125, 1000]
-""")
-    return path
-
-
-def without_wall_clock(case):
-    return {k: v for k, v in case.items() if k != "realtime_factor"}
-
-
-def cases_of(out):
-    return [without_wall_clock(c) for c in json.loads((out / "sweep.json").read_text())["cases"]]
 
 
 @pytest.fixture(scope="module")
 def reference(tmp_path_factory):
     """The sweep's file and an uninterrupted `reldyn sweep --jobs 2` of it."""
     folder = tmp_path_factory.mktemp("reference")
-    file = sweep_file(folder)
+    file = sweep_file(folder, ROOT)
     r = subprocess.run([CLI, "sweep", str(file), "--out", str(folder / "out"), "--jobs", "2", "--no-plots"],
                        capture_output=True, text=True, timeout=120)
     assert r.returncode == 0, r.stderr
@@ -87,7 +66,7 @@ def test_sweep_records_are_the_clis(tmp_path, reference):
     assert given == {"index": 5, "name": "mass+20%_noise0.0N_1000hz", "link_mass_error": 0.2, "ft_noise_N": 0.0,
                      "rate_hz": 1000.0, "delay_cycles": 0.0}
     assert s.hash == json.loads((out / "sweep.json").read_text())["sweep_hash"]
-    assert without_wall_clock(s.run_case(5, str(tmp_path / "models"))) == cases_of(out)[5]
+    assert same_case(s.run_case(5, str(tmp_path / "models")), cases_of(out)[5])
     failed = s.failed_record(2, "lost")
     assert failed["failed"] and failed["error"] == "lost" and failed["name"] == s.cases[2]["name"]
     with pytest.raises(reldyn.Error, match="no case 8 in"):
@@ -103,7 +82,7 @@ def test_dask_sweep_equals_the_jobs_run(tmp_path, reference, cluster):
     r = dask_sweep(file, tmp_path / "out", cluster[0])
     assert r.returncode == 0, r.stderr
     assert "8 of 8 cases to run on tcp://127.0.0.1:" in r.stdout and "0 failed" in r.stdout
-    assert cases_of(tmp_path / "out") == cases_of(out)
+    assert same_cases(cases_of(tmp_path / "out"), cases_of(out))
     sweep_hash = json.loads((out / "sweep.json").read_text())["sweep_hash"]
     assert len(list((cluster[2] / f"reldyn-sweep-{sweep_hash}" / "models").glob("*/setup.yaml"))) == 2
 
@@ -119,7 +98,7 @@ def test_dask_resumes_a_folder_the_cli_left(tmp_path, reference, cluster):
     assert r.returncode == 0, r.stderr
     assert "3 of 8 cases already recorded" in r.stdout and "5 of 8 cases to run" in r.stdout
     assert sum(line.startswith("mass") for line in r.stdout.splitlines()) == 5
-    assert cases_of(tmp_path / "out") == cases_of(out)
+    assert same_cases(cases_of(tmp_path / "out"), cases_of(out))
 
 
 def test_dask_records_crashing_and_hanging_cases(tmp_path, reference, cluster):
@@ -137,7 +116,7 @@ def test_dask_records_crashing_and_hanging_cases(tmp_path, reference, cluster):
     assert "2 failed" in r.stdout, [c.get("error") for c in got.values()]
     r = dask_sweep(file, tmp_path / "out", cluster[0], "--retry-failed")
     assert r.returncode == 0, r.stderr
-    assert cases_of(tmp_path / "out") == cases_of(out)
+    assert same_cases(cases_of(tmp_path / "out"), cases_of(out))
 
 
 def test_unreachable_scheduler_is_one_error_line(tmp_path, reference):

@@ -7,6 +7,13 @@
 
 #include <Eigen/Core>
 
+// The layout of reldyn's structs and the allocator of its Eigen heap blocks depend on Eigen's
+// alignment, which by default follows the compiler's vector width (-mavx, -march). reldyn::core
+// fixes both for itself and for every target linking it (src/core/CMakeLists.txt).
+static_assert(EIGEN_MAX_STATIC_ALIGN_BYTES == 16 && EIGEN_MALLOC_ALREADY_ALIGNED,
+              "reldyn is built with EIGEN_MAX_ALIGN_BYTES=16, EIGEN_MAX_STATIC_ALIGN_BYTES=16 and "
+              "EIGEN_MALLOC_ALREADY_ALIGNED=1: link reldyn::core (or define all three) to use its headers");
+
 namespace reldyn {
 
 using Vector3 = Eigen::Vector3d;

@@ -1,0 +1,47 @@
+"""`reldyn bench --json`: the report's contract (every backend and stage timed, zero allocations,
+the core's instruction sets named) on a run short enough for the suite, and one error line with
+exit status 2 for bad input. The timings themselves are checked by running the benchmark, not
+here (docs/performance.md)."""
+import json
+import os
+import platform
+import subprocess
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parents[2]
+CLI = os.environ.get("RELDYN_CLI", str(ROOT / "build" / "bin" / "reldyn"))
+SHORT = ["--warmup", "20", "--batches", "3", "--batch-size", "10", "--states", "4"]
+
+
+def bench(*args):
+    return subprocess.run([CLI, "bench", *args], cwd=ROOT, capture_output=True, text=True, timeout=120)
+
+
+def test_json_report():
+    r = bench("--json", *SHORT, "models/dual_lwr4.yaml")
+    assert r.returncode == 0, r.stderr
+    out = json.loads(r.stdout)
+    assert set(out["cycle_ns"]) == {"reldyn", "kdl", "mujoco", "reldyn_drive_model"}
+    assert set(out["model_cycle_ns"]) == {"reldyn", "kdl", "mujoco"}
+    for stage in ("arm_terms_fast_both_arms", "relative_kinematics", "operational_space", "hybrid_control_step"):
+        assert stage in out["stages_ns"]
+    assert all(v > 0 for group in ("cycle_ns", "model_cycle_ns", "stages_ns") for v in out[group].values())
+    assert out["allocations_per_cycle"] == 0
+    assert set(out["allocations_per_cycle_by_backend"].values()) == {0}
+    assert out["method"] == {"warmup": 20, "batches": 3, "batch_size": 10, "states": 4}
+    if platform.machine() == "x86_64":
+        assert "SSE2" in out["instruction_sets"].split(", ")
+
+
+def test_text_report_names_the_instruction_sets():
+    r = bench(*SHORT)
+    assert r.returncode == 0, r.stderr
+    assert "core built for " in r.stdout.splitlines()[0]
+
+
+def test_bad_input():
+    for args, message in ((["--batches", "0"], "batches"), (["models/missing.yaml"], "missing.yaml")):
+        r = bench(*args)
+        assert r.returncode == 2
+        lines = r.stderr.strip().splitlines()
+        assert len(lines) == 1 and lines[0].startswith("reldyn: error:") and message in lines[0], r.stderr
