@@ -19,9 +19,11 @@ option(RELDYN_BUILD_TESTS "Build the GoogleTest suite" ON)
 option(RELDYN_NATIVE_ARCH "Compile for the building machine's CPU (-march=native)" OFF)
 if(RELDYN_NATIVE_ARCH)
   add_compile_options(-march=native)
-  # GCC 12's own AVX-512 headers trip its -Wmaybe-uninitialized inside Eigen (GCC bug 105593).
+  # False positives of GCC 12 inside Eigen's AVX-512 code: -Wmaybe-uninitialized in GCC's own
+  # intrinsics headers (GCC bug 105593, 1,289 of them), -Warray-bounds on the peeled aligned part
+  # of loops over blocks too small to reach it (5). The default build keeps both warnings.
   if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU" AND CMAKE_CXX_COMPILER_VERSION VERSION_LESS 13)
-    add_compile_options(-Wno-maybe-uninitialized)
+    add_compile_options(-Wno-maybe-uninitialized -Wno-array-bounds)
   endif()
 endif()
 option(RELDYN_BUILD_PYTHON "Build the Python module (pybind11, Debian's /usr/bin/python3)" ON)
