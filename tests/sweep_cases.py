@@ -3,6 +3,9 @@ the small sweep they run and how two runs' records must agree."""
 import json
 import math
 import os
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parents[1]
 
 CASES = 8
 WALL_CLOCK = {"realtime_factor"}  # the only values allowed to differ between runs
@@ -12,11 +15,11 @@ WALL_CLOCK = {"realtime_factor"}  # the only values allowed to differ between ru
 NATIVE_ARCH = os.environ.get("RELDYN_NATIVE_ARCH") == "1"
 
 
-def sweep_file(folder, root):
+def sweep_file(folder):
     """Eight 0.5 s cases of Experiment 1: two mass errors x two noise levels x two rates."""
     path = folder / "small.yaml"
     path.write_text(f"""sweep: small
-scenario: {root / 'scenarios' / 'chain_cleaning.yaml'}
+scenario: {ROOT / 'scenarios' / 'chain_cleaning.yaml'}
 configuration: default
 duration_s: 0.5
 settle_s: 0.2

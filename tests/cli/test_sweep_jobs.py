@@ -14,13 +14,9 @@ import pytest
 
 ROOT = Path(__file__).resolve().parents[2]
 sys.path.insert(0, str(ROOT / "tests"))
-from sweep_cases import CASES, same_case, sweep_file as small_sweep_file  # noqa: E402
+from sweep_cases import CASES, same_case, sweep_file  # noqa: E402
 
 CLI = os.environ.get("RELDYN_CLI", str(ROOT / "build" / "bin" / "reldyn"))
-
-
-def sweep_file(folder):
-    return small_sweep_file(folder, ROOT)
 
 
 def sweep(*args, env=None, cores=None):

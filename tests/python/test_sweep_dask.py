@@ -27,7 +27,7 @@ pytestmark = pytest.mark.filterwarnings("ignore:make_current is deprecated:Depre
 def reference(tmp_path_factory):
     """The sweep's file and an uninterrupted `reldyn sweep --jobs 2` of it."""
     folder = tmp_path_factory.mktemp("reference")
-    file = sweep_file(folder, ROOT)
+    file = sweep_file(folder)
     r = subprocess.run([CLI, "sweep", str(file), "--out", str(folder / "out"), "--jobs", "2", "--no-plots"],
                        capture_output=True, text=True, timeout=120)
     assert r.returncode == 0, r.stderr
