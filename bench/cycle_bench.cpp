@@ -203,8 +203,7 @@ BenchResult run_bench(const BenchConfig& config) {
   DualArm& fast = *backends[0].dual_arm;
   std::vector<ArmTerms> terms_A(inputs.size(), ArmTerms(nA)), terms_B(inputs.size(), ArmTerms(nB));
   for (std::size_t s = 0; s < inputs.size(); ++s) {
-    fast.arm_A().compute(inputs[s].q.head(nA), inputs[s].dq.head(nA), terms_A[s]);
-    fast.arm_B().compute(inputs[s].q.tail(nB), inputs[s].dq.tail(nB), terms_B[s]);
+    fast.compute_arm_terms(inputs[s].q, inputs[s].dq, terms_A[s], terms_B[s]);
   }
   RelativeData relative(fast.model());
   const HybridControllerModel controller_model(fast.model(), controller_config);
@@ -219,8 +218,7 @@ BenchResult run_bench(const BenchConfig& config) {
     stages.push_back({std::string("arm_terms_") + (k == 0 ? "fast" : kBackends[k].name) + "_both_arms",
                       [&, dual, out_A, out_B](int s) {
                         const CycleInput& in = inputs[static_cast<std::size_t>(s)];
-                        dual->arm_A().compute(in.q.head(nA), in.dq.head(nA), *out_A);
-                        dual->arm_B().compute(in.q.tail(nB), in.dq.tail(nB), *out_B);
+                        dual->compute_arm_terms(in.q, in.dq, *out_A, *out_B);  // as the cycle does
                       }, {}});
   }
   const auto at = [](const std::vector<ArmTerms>& terms, int s) -> const ArmTerms& {

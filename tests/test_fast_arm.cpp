@@ -14,6 +14,7 @@
 #include <sstream>
 #include <string>
 
+#include "reldyn/core/dual_arm.hpp"
 #include "reldyn/core/error.hpp"
 #include "reldyn/fast/fast_arm.hpp"
 #include "reldyn/kdl/kdl_arm.hpp"
@@ -172,6 +173,103 @@ TEST(FastArm, ResizesOutputAndRejectsBadInput) {
   const std::string fixed_only = write_temp("fixed_only.urdf", R"(<?xml version="1.0"?><robot name="f">
     <link name="a"/><joint name="j" type="fixed"><parent link="a"/><child link="b"/></joint><link name="b"/></robot>)");
   EXPECT_THROW(FastArm(fixed_only, "a", "b"), Error);
+}
+
+// Two arms through compute_with() against each arm's own compute(), on random states with a
+// different gravity per arm: lockstep or not, the terms must be the same to rounding.
+double paired_deviation(ArmModel& a, ArmModel& b, int trials) {
+  a.set_gravity(Vector3(1.7, -2.9, -9.2));
+  b.set_gravity(Vector3(-3.1, 0.4, -8.8));
+  std::mt19937 rng(77);
+  std::uniform_real_distribution<double> unit(-1.0, 1.0);
+  ArmTerms paired_a(a.dof()), paired_b(b.dof()), alone_a(a.dof()), alone_b(b.dof());
+  double worst = 0.0;
+  for (int trial = 0; trial < trials; ++trial) {
+    const VectorX qa = 1.5 * VectorX::NullaryExpr(a.dof(), [&] { return unit(rng); });
+    const VectorX dqa = VectorX::NullaryExpr(a.dof(), [&] { return unit(rng); });
+    const VectorX qb = 1.5 * VectorX::NullaryExpr(b.dof(), [&] { return unit(rng); });
+    const VectorX dqb = VectorX::NullaryExpr(b.dof(), [&] { return unit(rng); });
+    a.compute_with(b, qa, dqa, paired_a, qb, dqb, paired_b);
+    a.compute(qa, dqa, alone_a);
+    b.compute(qb, dqb, alone_b);
+    for (const auto& [p, s] : {std::pair{&paired_a, &alone_a}, std::pair{&paired_b, &alone_b}}) {
+      for (const double d : {deviation(p->tip.rotation, s->tip.rotation), deviation(p->tip.position, s->tip.position),
+                             deviation(p->jacobian, s->jacobian), deviation(p->jdot_qdot, s->jdot_qdot),
+                             deviation(p->inertia, s->inertia), deviation(p->coriolis, s->coriolis),
+                             deviation(p->gravity, s->gravity)}) {
+        worst = std::max(worst, d);
+      }
+    }
+  }
+  return worst;
+}
+
+TEST(PairedFastArms, SameStructurePairsAndMatchesSeparateComputes) {
+  // Fixed-size storage (the dual LWR: different tools, same joints) and dynamic storage with
+  // prismatic joints (a 9-joint test arm paired with a copy of itself).
+  FastArm gripper(source_path("models/lwr4_gripper.urdf"), "lwr_base", "gripper_tcp");
+  FastArm sponge(source_path("models/lwr4_sponge.urdf"), "lwr_base", "sponge_tcp");
+  gripper.pair_with(sponge);
+  ASSERT_TRUE(gripper.paired_with(sponge));
+  EXPECT_LT(paired_deviation(gripper, sponge, 100), 1e-13);
+
+  const std::string path = urdf_path(kCases[6]);
+  FastArm long_a(path, "base", "tcp"), long_b(path, "base", "tcp");
+  long_a.pair_with(long_b);
+  ASSERT_TRUE(long_a.paired_with(long_b));
+  EXPECT_LT(paired_deviation(long_a, long_b, 100), 1e-13);
+}
+
+TEST(PairedFastArms, OtherArmsAreComputedOneByOne) {
+  FastArm lwr(source_path("models/lwr4.urdf"), "lwr_base", "lwr_flange");
+  FastArm short_arm(urdf_path(kCases[4]), "base", "tcp");  // 4 joints
+  FastArm lwr_6(source_path("models/lwr4_sponge.urdf"), "lwr_base", "lwr_link_6");  // 6 joints
+  KdlArm kdl(source_path("models/lwr4.urdf"), "lwr_base", "lwr_flange");
+  for (ArmModel* other : std::initializer_list<ArmModel*>{&short_arm, &lwr_6, &kdl}) {
+    lwr.pair_with(*other);
+    EXPECT_FALSE(lwr.paired_with(*other));
+    EXPECT_EQ(paired_deviation(lwr, *other, 5), 0.0);  // the same calls: bit for bit
+  }
+  // Not paired with this one: compute_with() does not run a stale pairing.
+  FastArm sponge(source_path("models/lwr4_sponge.urdf"), "lwr_base", "sponge_tcp");
+  FastArm sponge_too(source_path("models/lwr4_sponge.urdf"), "lwr_base", "sponge_tcp");
+  lwr.pair_with(sponge);
+  EXPECT_FALSE(lwr.paired_with(sponge_too));
+  EXPECT_EQ(paired_deviation(lwr, sponge_too, 5), 0.0);
+}
+
+TEST(PairedFastArms, DualArmPairsItsArmsAndItsCopyPairsItsOwn) {
+  Pose mounting;
+  mounting.position = Vector3(0.0, -0.22, 0.0);
+  DualArm dual(std::make_unique<FastArm>(source_path("models/lwr4_gripper.urdf"), "lwr_base", "gripper_tcp"),
+               std::make_unique<FastArm>(source_path("models/lwr4_sponge.urdf"), "lwr_base", "sponge_tcp"), mounting);
+  const DualArm copy(dual);
+  const auto& fast_A = dynamic_cast<const FastArm&>(dual.arm_A());
+  const auto& copy_A = dynamic_cast<const FastArm&>(copy.arm_A());
+  EXPECT_TRUE(fast_A.paired_with(dual.arm_B()));
+  EXPECT_TRUE(copy_A.paired_with(copy.arm_B()));
+  EXPECT_FALSE(copy_A.paired_with(dual.arm_B()));
+  const std::unique_ptr<ArmModel> clone = dual.arm_A().clone();
+  EXPECT_FALSE(dynamic_cast<const FastArm&>(*clone).paired_with(dual.arm_B()));
+
+  DualArm moved(std::move(dual));  // the arms themselves do not move: still paired
+  EXPECT_TRUE(dynamic_cast<const FastArm&>(moved.arm_A()).paired_with(moved.arm_B()));
+}
+
+TEST(PairedFastArms, RejectsBadInputOfEitherArm) {
+  FastArm gripper(source_path("models/lwr4_gripper.urdf"), "lwr_base", "gripper_tcp");
+  FastArm sponge(source_path("models/lwr4_sponge.urdf"), "lwr_base", "sponge_tcp");
+  gripper.pair_with(sponge);
+  ArmTerms a, b;  // zero-sized: compute_with() sizes both
+  const VectorX zero = VectorX::Zero(7);
+  gripper.compute_with(sponge, zero, zero, a, zero, zero, b);
+  EXPECT_EQ(a.dof(), 7);
+  EXPECT_EQ(b.dof(), 7);
+  VectorX bad = zero;
+  bad[4] = std::nan("");
+  EXPECT_THROW(gripper.compute_with(sponge, zero, zero, a, zero, bad, b), Error);
+  EXPECT_THROW(gripper.compute_with(sponge, zero, zero, a, VectorX::Zero(6), zero, b), Error);
+  EXPECT_THROW(gripper.compute_with(sponge, bad, zero, a, zero, zero, b), Error);
 }
 
 }  // namespace

@@ -399,8 +399,7 @@ const VectorX& HybridController::step(const HybridControllerModel& law, const Ei
   if (law.relative().dof_A() != nA || law.relative().dof_B() != nB) throw Error("controller step: the law is for another dual arm");
   // A non-finite encoder reading keeps the last finite terms (the law then holds gravity).
   if (q.allFinite() && dq.allFinite()) {
-    dual_arm_.arm_A().compute(q.head(nA), dq.head(nA), terms_A_);
-    dual_arm_.arm_B().compute(q.tail(nB), dq.tail(nB), terms_B_);
+    dual_arm_.compute_arm_terms(q, dq, terms_A_, terms_B_);
     if (has_payload_) attach_tip_load(payload_, dual_arm_.arm_A().gravity(), dq.head(nA), terms_A_);
     for (int arm = 0; arm < 2; ++arm) {
       if (!robot_terms_[arm]) continue;

@@ -80,6 +80,13 @@ void check_vector(const char* name, const Eigen::Ref<const VectorX>& v, const Ar
 
 }  // namespace
 
+void ArmModel::compute_with(ArmModel& other, const Eigen::Ref<const VectorX>& q, const Eigen::Ref<const VectorX>& dq,
+                            ArmTerms& out, const Eigen::Ref<const VectorX>& q_other,
+                            const Eigen::Ref<const VectorX>& dq_other, ArmTerms& out_other) {
+  compute(q, dq, out);
+  other.compute(q_other, dq_other, out_other);
+}
+
 void ArmModel::check_input(const Eigen::Ref<const VectorX>& q,
                            const Eigen::Ref<const VectorX>& dq) const {
   check_vector("q", q, info_);

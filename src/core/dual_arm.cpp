@@ -13,13 +13,17 @@ DualArm::DualArm(std::unique_ptr<ArmModel> arm_A, std::unique_ptr<ArmModel> arm_
                  const Pose& mounting)
     : arm_A_(std::move(arm_A)),
       arm_B_(std::move(arm_B)),
-      model_(arm_A_ ? arm_A_->dof() : 0, arm_B_ ? arm_B_->dof() : 0, mounting) {}
+      model_(arm_A_ ? arm_A_->dof() : 0, arm_B_ ? arm_B_->dof() : 0, mounting) {
+  if (arm_A_ && arm_B_) arm_A_->pair_with(*arm_B_);
+}
 
 DualArm::DualArm(const DualArm& other)
-    : arm_A_(other.arm_A_->clone()), arm_B_(other.arm_B_->clone()), model_(other.model_) {}
+    : arm_A_(other.arm_A_->clone()), arm_B_(other.arm_B_->clone()), model_(other.model_) {
+  arm_A_->pair_with(*arm_B_);
+}
 
-void DualArm::compute_kinematics(const Eigen::Ref<const VectorX>& q, const Eigen::Ref<const VectorX>& dq,
-                                 DualArmData& data) {
+void DualArm::compute_arm_terms(const Eigen::Ref<const VectorX>& q, const Eigen::Ref<const VectorX>& dq,
+                                ArmTerms& terms_A, ArmTerms& terms_B) {
   const int nA = arm_A_->dof();
   const int nB = arm_B_->dof();
   for (const auto& [name, v] : {std::pair<const char*, const Eigen::Ref<const VectorX>*>{"q", &q}, {"dq", &dq}}) {
@@ -28,8 +32,12 @@ void DualArm::compute_kinematics(const Eigen::Ref<const VectorX>& q, const Eigen
                   std::to_string(dof()) + " joints (" + std::to_string(nA) + " + " + std::to_string(nB) + ")");
     }
   }
-  arm_A_->compute(q.head(nA), dq.head(nA), data.arm_A);
-  arm_B_->compute(q.tail(nB), dq.tail(nB), data.arm_B);
+  arm_A_->compute_with(*arm_B_, q.head(nA), dq.head(nA), terms_A, q.tail(nB), dq.tail(nB), terms_B);
+}
+
+void DualArm::compute_kinematics(const Eigen::Ref<const VectorX>& q, const Eigen::Ref<const VectorX>& dq,
+                                 DualArmData& data) {
+  compute_arm_terms(q, dq, data.arm_A, data.arm_B);
   compute_relative_kinematics(model_, data.arm_A, data.arm_B, dq, data.relative);
 }
 

@@ -8,32 +8,41 @@
 
 #include "reldyn/core/error.hpp"
 #include "reldyn/urdf/arm_description.hpp"
+#include "two_lanes.hpp"
 
 namespace reldyn {
 
 namespace {
 
+template <typename T>
+using Vec3 = Eigen::Matrix<T, 3, 1>;
+template <typename T>
+using Mat3 = Eigen::Matrix<T, 3, 3>;
+
 // One moving joint and the rigid body it carries (its child link plus every fixed link up to
 // the next moving joint), in the body frame B: the joint frame rotated so that the axis is z.
+// T is double for one arm, TwoLanes for two arms computed in lockstep (two_lanes.hpp).
+template <typename T = double>
 struct Joint {
-  Matrix3 rotation = Matrix3::Identity();  // B at q = 0 in the parent body's B (or the base)
-  Vector3 position = Vector3::Zero();
+  Mat3<T> rotation = Mat3<T>::Identity();  // B at q = 0 in the parent body's B (or the base)
+  Vec3<T> position = Vec3<T>::Zero();
   bool prismatic = false;
-  double mass = 0.0;
-  Vector3 com = Vector3::Zero();           // in B
-  Matrix3 rotational = Matrix3::Zero();    // about the COM, B axes
+  T mass = 0.0;
+  Vec3<T> com = Vec3<T>::Zero();           // in B
+  Mat3<T> rotational = Mat3<T>::Zero();    // about the COM, B axes
 };
 
 // Per-body quantities of one compute(), all in the base frame.
+template <typename T>
 struct BodyState {
-  Matrix3 rotation;
-  Vector3 position;
-  Vector3 omega, alpha, acceleration;  // angular velocity/acceleration, origin acceleration at q̈ = 0
-  Vector3 s_angular, s_linear;         // motion subspace about the base origin [ω; v_O] per unit q̇
+  Mat3<T> rotation;
+  Vec3<T> position;
+  Vec3<T> omega, alpha, acceleration;  // angular velocity/acceleration, origin acceleration at q̈ = 0
+  Vec3<T> s_angular, s_linear;         // motion subspace about the base origin [ω; v_O] per unit q̇
 };
 
 struct ChainModel {
-  std::vector<Joint> joints;
+  std::vector<Joint<>> joints;
   Pose tip;  // tip link frame in the last body's B
 };
 
@@ -45,7 +54,7 @@ Pose compose(const Pose& a, const Pose& b) {
 }
 
 // Adds a link's inertia, given in a frame `link_in_body` of the body, to the body's.
-void add_inertia(Joint& body, const Pose& link_in_body, const BodyInertia& link) {
+void add_inertia(Joint<>& body, const Pose& link_in_body, const BodyInertia& link) {
   if (!(link.mass > 0.0)) return;
   const Vector3 com = link_in_body.rotation * link.com + link_in_body.position;
   const Matrix3 rotational = link_in_body.rotation * link.rotational * link_in_body.rotation.transpose();
@@ -68,7 +77,7 @@ ChainModel build_chain(const ArmDescription& description) {
     if (joint.type != JointType::fixed) {
       const Matrix3 axis_frame =
           Eigen::Quaterniond::FromTwoVectors(Vector3::UnitZ(), joint.axis).toRotationMatrix();
-      Joint body;
+      Joint<> body;
       body.rotation = frame.rotation * axis_frame;
       body.position = frame.position;
       body.prismatic = joint.type == JointType::prismatic;
@@ -101,58 +110,108 @@ using Storage = typename StorageOf<MaxDof, T>::type;
 
 }  // namespace
 
+// One arm's joint state for the kernel.
+struct ArmInput {
+  const double* q;
+  const double* dq;
+};
+
 class FastArm::Kernel {
  public:
   virtual ~Kernel() = default;
   virtual std::unique_ptr<Kernel> clone() const = 0;
-  virtual void compute(const Eigen::Ref<const VectorX>& q, const Eigen::Ref<const VectorX>& dq,
-                       const Vector3& gravity, ArmTerms& out) = 0;
+  virtual void compute(const ArmInput& in, const Vector3& gravity, ArmTerms& out) = 0;
+  /// The chain this kernel was built from (for pairing two arms).
+  virtual const ChainModel& chain() const = 0;
+};
+
+/// Two arms of the same joint structure in lockstep, one TwoLanes lane each.
+class FastArm::PairKernel {
+ public:
+  virtual ~PairKernel() = default;
+  virtual void compute(const ArmInput& in_A, const Vector3& gravity_A, ArmTerms& out_A, const ArmInput& in_B,
+                       const Vector3& gravity_B, ArmTerms& out_B) = 0;
 };
 
 namespace {
 
-template <int MaxDof>
-class KernelImpl final : public FastArm::Kernel {
+// The recursive algorithms for the scalar T (double: one arm; TwoLanes: two arms, in lanes 0
+// and 1). Inputs and outputs are per arm; everything in between is in T.
+template <int MaxDof, typename T>
+class Recursion {
  public:
-  explicit KernelImpl(const ChainModel& chain) : dof_(static_cast<int>(chain.joints.size())), tip_(chain.tip) {
+  static constexpr int kLanes = lane_count<T>;
+
+  explicit Recursion(const std::array<const ChainModel*, kLanes>& chains) : dof_(static_cast<int>(chains[0]->joints.size())) {
     if constexpr (MaxDof == Eigen::Dynamic) {
-      joints_.resize(chain.joints.size());
-      states_.resize(chain.joints.size());
+      joints_.resize(chains[0]->joints.size());
+      states_.resize(chains[0]->joints.size());
+      inertia_.resize(dof_, dof_);
     }
-    for (int i = 0; i < dof_; ++i) joints_[i] = chain.joints[static_cast<std::size_t>(i)];
+    // Lane k of every constant is arm k's value.
+    const auto zip = [&chains](auto member) {
+      return [&chains, member](Eigen::Index r, Eigen::Index c) {
+        T value;
+        for (int k = 0; k < kLanes; ++k) set_lane(value, k, member(*chains[k])(r, c));
+        return value;
+      };
+    };
+    for (int i = 0; i < dof_; ++i) {
+      const auto at = [i](const ChainModel& chain) -> const Joint<>& { return chain.joints[static_cast<std::size_t>(i)]; };
+      Joint<T>& joint = joints_[i];
+      joint.rotation = Mat3<T>::NullaryExpr(3, 3, zip([&](const ChainModel& c) { return at(c).rotation; }));
+      joint.position = Vec3<T>::NullaryExpr(3, 1, zip([&](const ChainModel& c) { return at(c).position; }));
+      joint.com = Vec3<T>::NullaryExpr(3, 1, zip([&](const ChainModel& c) { return at(c).com; }));
+      joint.rotational = Mat3<T>::NullaryExpr(3, 3, zip([&](const ChainModel& c) { return at(c).rotational; }));
+      for (int k = 0; k < kLanes; ++k) set_lane(joint.mass, k, at(*chains[k]).mass);
+      joint.prismatic = at(*chains[0]).prismatic;
+    }
+    tip_rotation_ = Mat3<T>::NullaryExpr(3, 3, zip([](const ChainModel& c) { return c.tip.rotation; }));
+    tip_position_ = Vec3<T>::NullaryExpr(3, 1, zip([](const ChainModel& c) { return c.tip.position; }));
   }
 
-  std::unique_ptr<FastArm::Kernel> clone() const override { return std::make_unique<KernelImpl>(*this); }
-
-  void compute(const Eigen::Ref<const VectorX>& q, const Eigen::Ref<const VectorX>& dq,
-               const Vector3& gravity, ArmTerms& out) override {
-    forward_pass(q, dq, out);
+  void compute(const std::array<ArmInput, kLanes>& in, const std::array<const Vector3*, kLanes>& gravity,
+               const std::array<ArmTerms*, kLanes>& out) {
+    forward_pass(in, out);
     backward_pass(gravity, out);
   }
 
  private:
-  // Pose, velocity and acceleration at q̈ = 0 of every body, then the tip terms.
-  void forward_pass(const Eigen::Ref<const VectorX>& q, const Eigen::Ref<const VectorX>& dq, ArmTerms& out) {
+  // Writes a 3-vector (or a column block) of T into each arm's output.
+  template <typename Dst, typename Src>
+  static void scatter(const std::array<ArmTerms*, kLanes>& out, Dst dst, const Eigen::MatrixBase<Src>& value) {
+    for (int k = 0; k < kLanes; ++k) dst(*out[k]) = value.unaryExpr([k](const T& x) { return lane(x, k); });
+  }
+
+  // Pose, velocity and acceleration at q̈ = 0 of every body, then the tip terms. Flattened: with
+  // TwoLanes, GCC's inliner otherwise leaves some of Eigen's 3x3 products as calls.
+  [[gnu::flatten]] void forward_pass(const std::array<ArmInput, kLanes>& in, const std::array<ArmTerms*, kLanes>& out) {
     // The base: at rest, unrotated. Each body reads its parent's state in place (a local copy of
     // the parent's rotation per body cost a store-forwarding stall per joint).
-    BodyState base;
+    BodyState<T> base;
     base.rotation.setIdentity();
     base.position.setZero();
     base.omega.setZero();
     base.alpha.setZero();
     base.acceleration.setZero();
     for (int i = 0; i < dof_; ++i) {
-      const Joint& joint = joints_[i];
-      const BodyState& parent = i == 0 ? base : states_[i - 1];
-      BodyState& s = states_[i];
-      const Matrix3 frame = parent.rotation * joint.rotation;  // the body at q = 0
-      const Vector3 z = frame.col(2);
-      Vector3 delta = parent.rotation * joint.position;
+      const Joint<T>& joint = joints_[i];
+      const BodyState<T>& parent = i == 0 ? base : states_[i - 1];
+      BodyState<T>& s = states_[i];
+      T q, dq;
+      for (int k = 0; k < kLanes; ++k) {
+        set_lane(q, k, in[k].q[i]);
+        set_lane(dq, k, in[k].dq[i]);
+      }
+      const Mat3<T> frame = parent.rotation * joint.rotation;  // the body at q = 0
+      const Vec3<T> z = frame.col(2);
+      Vec3<T> delta = parent.rotation * joint.position;
       if (joint.prismatic) {
         s.rotation = frame;
-        delta += q[i] * z;
+        delta += q * z;
       } else {
-        const double c = std::cos(q[i]), sn = std::sin(q[i]);
+        T c, sn;
+        sin_cos(q, sn, c);
         s.rotation.col(0) = c * frame.col(0) + sn * frame.col(1);
         s.rotation.col(1) = c * frame.col(1) - sn * frame.col(0);
         s.rotation.col(2) = z;
@@ -160,11 +219,11 @@ class KernelImpl final : public FastArm::Kernel {
       s.position = parent.position + delta;
       // Rigid transport from the parent's origin: a = a_p + α_p × δ + ω_p × (ω_p × δ).
       s.acceleration = parent.acceleration + parent.alpha.cross(delta) + parent.omega.cross(parent.omega.cross(delta));
-      const Vector3 z_dq = dq[i] * z;
+      const Vec3<T> z_dq = dq * z;
       if (joint.prismatic) {
         s.omega = parent.omega;
         s.alpha = parent.alpha;
-        s.acceleration += 2.0 * parent.omega.cross(z_dq);  // Coriolis of the sliding origin
+        s.acceleration += T(2.0) * parent.omega.cross(z_dq);  // Coriolis of the sliding origin
         s.s_angular.setZero();
         s.s_linear = z;
       } else {
@@ -174,74 +233,141 @@ class KernelImpl final : public FastArm::Kernel {
         s.s_linear = s.position.cross(z);
       }
     }
-    const BodyState& last = states_[dof_ - 1];
-    const Matrix3& R = last.rotation;
-    const Vector3& p = last.position;
-    const Vector3& omega = last.omega;
-    const Vector3& alpha = last.alpha;
-    const Vector3& acc = last.acceleration;
-    const Vector3 delta = R * tip_.position;
-    out.tip.rotation.noalias() = R * tip_.rotation;
-    out.tip.position = p + delta;
-    out.jdot_qdot.head<3>() = acc + alpha.cross(delta) + omega.cross(omega.cross(delta));
-    out.jdot_qdot.tail<3>() = alpha;
+    const BodyState<T>& last = states_[dof_ - 1];
+    const Mat3<T>& R = last.rotation;
+    const Vec3<T>& omega = last.omega;
+    const Vec3<T>& alpha = last.alpha;
+    const Vec3<T> delta = R * tip_position_;
+    const Mat3<T> tip_rotation = R * tip_rotation_;
+    const Vec3<T> tip = last.position + delta;
+    const Vec3<T> tip_acceleration = last.acceleration + alpha.cross(delta) + omega.cross(omega.cross(delta));
+    scatter(out, [](ArmTerms& o) -> Matrix3& { return o.tip.rotation; }, tip_rotation);
+    scatter(out, [](ArmTerms& o) -> Vector3& { return o.tip.position; }, tip);
+    scatter(out, [](ArmTerms& o) { return o.jdot_qdot.head<3>(); }, tip_acceleration);
+    scatter(out, [](ArmTerms& o) { return o.jdot_qdot.tail<3>(); }, alpha);
     for (int i = 0; i < dof_; ++i) {
-      const BodyState& s = states_[i];
-      out.jacobian.col(i).head<3>() = s.s_linear + s.s_angular.cross(out.tip.position);
-      out.jacobian.col(i).tail<3>() = s.s_angular;
+      const BodyState<T>& s = states_[i];
+      const Vec3<T> linear = s.s_linear + s.s_angular.cross(tip);
+      scatter(out, [i](ArmTerms& o) { return o.jacobian.col(i).head<3>(); }, linear);
+      scatter(out, [i](ArmTerms& o) { return o.jacobian.col(i).tail<3>(); }, s.s_angular);
     }
   }
 
   // From the tip down: composite inertia of the subtree (mass, first moment, rotational inertia
-  // about the base origin) for A and g, and the subtree's Newton–Euler wrench for h.
-  void backward_pass(const Vector3& gravity, ArmTerms& out) {
-    double mass = 0.0;
-    Vector3 first_moment = Vector3::Zero();
-    Matrix3 inertia_origin = Matrix3::Zero();
-    Vector3 force = Vector3::Zero(), moment = Vector3::Zero();  // moment about the base origin
+  // about the base origin) for A and g, and the subtree's Newton–Euler wrench for h. The columns
+  // of A go to a buffer of T first and to the outputs in one sweep at the end: with the stores
+  // into both arms' matrices inside the loop, the paired control cycle was no faster than two
+  // single runs (docs/performance.md).
+  [[gnu::flatten]] void backward_pass(const std::array<const Vector3*, kLanes>& gravity_in, const std::array<ArmTerms*, kLanes>& out) {
+    Vec3<T> gravity;
+    for (int r = 0; r < 3; ++r) {
+      for (int k = 0; k < kLanes; ++k) set_lane(gravity(r), k, (*gravity_in[k])(r));
+    }
+    T mass = 0.0;
+    Vec3<T> first_moment = Vec3<T>::Zero();
+    Mat3<T> inertia_origin = Mat3<T>::Zero();
+    Vec3<T> force = Vec3<T>::Zero(), moment = Vec3<T>::Zero();  // moment about the base origin
     for (int i = dof_ - 1; i >= 0; --i) {
-      const Joint& joint = joints_[i];
-      const BodyState& s = states_[i];
-      const Matrix3 rotational = s.rotation * joint.rotational * s.rotation.transpose();
-      const Vector3 lever = s.rotation * joint.com;
-      const Vector3 com = s.position + lever;
+      const Joint<T>& joint = joints_[i];
+      const BodyState<T>& s = states_[i];
+      const Mat3<T> rotational = s.rotation * joint.rotational * s.rotation.transpose();
+      const Vec3<T> lever = s.rotation * joint.com;
+      const Vec3<T> com = s.position + lever;
       mass += joint.mass;
       first_moment += joint.mass * com;
       inertia_origin += rotational;
-      inertia_origin.noalias() += joint.mass * (com.squaredNorm() * Matrix3::Identity() - com * com.transpose());
+      inertia_origin.noalias() += joint.mass * (com.squaredNorm() * Mat3<T>::Identity() - com * com.transpose());
 
       // Newton–Euler at q̈ = 0 without gravity.
-      const Vector3 com_acc = s.acceleration + s.alpha.cross(lever) + s.omega.cross(s.omega.cross(lever));
-      const Vector3 body_force = joint.mass * com_acc;
+      const Vec3<T> com_acc = s.acceleration + s.alpha.cross(lever) + s.omega.cross(s.omega.cross(lever));
+      const Vec3<T> body_force = joint.mass * com_acc;
       force += body_force;
       moment += rotational * s.alpha + s.omega.cross(rotational * s.omega) + com.cross(body_force);
-      out.coriolis[i] = s.s_angular.dot(moment) + s.s_linear.dot(force);
+      const T coriolis = s.s_angular.dot(moment) + s.s_linear.dot(force);
 
       // Holding the subtree against gravity: wrench [h × (−g); −M g] about the origin.
-      out.gravity[i] = s.s_angular.dot(first_moment.cross(-gravity)) - mass * s.s_linear.dot(gravity);
+      const T gravity_torque = s.s_angular.dot(first_moment.cross(-gravity)) - mass * s.s_linear.dot(gravity);
+      for (int k = 0; k < kLanes; ++k) {
+        out[k]->coriolis[i] = lane(coriolis, k);
+        out[k]->gravity[i] = lane(gravity_torque, k);
+      }
 
       // Composite-inertia column: f = I_c S_i, A(j, i) = S_jᵀ f for j ≤ i.
-      const Vector3 f_moment = inertia_origin * s.s_angular + first_moment.cross(s.s_linear);
-      const Vector3 f_force = mass * s.s_linear - first_moment.cross(s.s_angular);
+      const Vec3<T> f_moment = inertia_origin * s.s_angular + first_moment.cross(s.s_linear);
+      const Vec3<T> f_force = mass * s.s_linear - first_moment.cross(s.s_angular);
       for (int j = 0; j <= i; ++j) {
-        const double a = states_[j].s_angular.dot(f_moment) + states_[j].s_linear.dot(f_force);
-        out.inertia(j, i) = a;
-        out.inertia(i, j) = a;
+        inertia_(j, i) = states_[j].s_angular.dot(f_moment) + states_[j].s_linear.dot(f_force);
+      }
+    }
+    // Each arm's A in one sweep (the upper triangle, mirrored).
+    for (int k = 0; k < kLanes; ++k) {
+      MatrixX& A = out[k]->inertia;
+      for (int i = 0; i < dof_; ++i) {
+        for (int j = 0; j <= i; ++j) A(j, i) = A(i, j) = lane(inertia_(j, i), k);
       }
     }
   }
 
   int dof_;
-  Pose tip_;
-  Storage<MaxDof, Joint> joints_;
-  Storage<MaxDof, BodyState> states_;
+  Mat3<T> tip_rotation_;
+  Vec3<T> tip_position_;
+  Storage<MaxDof, Joint<T>> joints_;
+  Storage<MaxDof, BodyState<T>> states_;
+  Eigen::Matrix<T, MaxDof, MaxDof> inertia_;  // upper triangle of A (lanes: arms)
 };
 
-std::unique_ptr<FastArm::Kernel> make_kernel(const ChainModel& chain) {
-  if (chain.joints.size() <= static_cast<std::size_t>(FastArm::kMaxFixedDof)) {
-    return std::make_unique<KernelImpl<FastArm::kMaxFixedDof>>(chain);
+template <int MaxDof>
+class KernelImpl final : public FastArm::Kernel {
+ public:
+  explicit KernelImpl(const ChainModel& chain) : chain_(chain), recursion_({&chain_}) {}
+  KernelImpl(const KernelImpl& other) : chain_(other.chain_), recursion_({&chain_}) {}
+
+  std::unique_ptr<FastArm::Kernel> clone() const override { return std::make_unique<KernelImpl>(*this); }
+  const ChainModel& chain() const override { return chain_; }
+  void compute(const ArmInput& in, const Vector3& gravity, ArmTerms& out) override {
+    recursion_.compute({in}, {&gravity}, {&out});
   }
+
+ private:
+  ChainModel chain_;
+  Recursion<MaxDof, double> recursion_;
+};
+
+template <int MaxDof>
+class PairKernelImpl final : public FastArm::PairKernel {
+ public:
+  PairKernelImpl(const ChainModel& chain_A, const ChainModel& chain_B) : recursion_({&chain_A, &chain_B}) {}
+  void compute(const ArmInput& in_A, const Vector3& gravity_A, ArmTerms& out_A, const ArmInput& in_B,
+               const Vector3& gravity_B, ArmTerms& out_B) override {
+    recursion_.compute({in_A, in_B}, {&gravity_A, &gravity_B}, {&out_A, &out_B});
+  }
+
+ private:
+  Recursion<MaxDof, TwoLanes> recursion_;
+};
+
+bool fits_fixed_storage(const ChainModel& chain) {
+  return chain.joints.size() <= static_cast<std::size_t>(FastArm::kMaxFixedDof);
+}
+
+std::unique_ptr<FastArm::Kernel> make_kernel(const ChainModel& chain) {
+  if (fits_fixed_storage(chain)) return std::make_unique<KernelImpl<FastArm::kMaxFixedDof>>(chain);
   return std::make_unique<KernelImpl<Eigen::Dynamic>>(chain);
+}
+
+// Two chains run in lockstep when every joint has the same type, and only then.
+bool same_structure(const ChainModel& a, const ChainModel& b) {
+  if (a.joints.size() != b.joints.size()) return false;
+  for (std::size_t i = 0; i < a.joints.size(); ++i) {
+    if (a.joints[i].prismatic != b.joints[i].prismatic) return false;
+  }
+  return true;
+}
+
+std::unique_ptr<FastArm::PairKernel> make_pair_kernel(const ChainModel& a, const ChainModel& b) {
+  if (!same_structure(a, b)) return nullptr;
+  if (fits_fixed_storage(a)) return std::make_unique<PairKernelImpl<FastArm::kMaxFixedDof>>(a, b);
+  return std::make_unique<PairKernelImpl<Eigen::Dynamic>>(a, b);
 }
 
 }  // namespace
@@ -253,6 +379,7 @@ FastArm::FastArm(const ArmDescription& description) : kernel_(make_kernel(build_
   info_ = description.info();
 }
 
+// A copy is paired with nothing: its partner would be the original's.
 FastArm::FastArm(const FastArm& other) : ArmModel(other), kernel_(other.kernel_->clone()) {}
 
 FastArm::~FastArm() = default;
@@ -262,7 +389,29 @@ std::unique_ptr<ArmModel> FastArm::clone() const { return std::unique_ptr<ArmMod
 void FastArm::compute(const Eigen::Ref<const VectorX>& q, const Eigen::Ref<const VectorX>& dq, ArmTerms& out) {
   check_input(q, dq);
   if (out.dof() != dof()) out.resize(dof());
-  kernel_->compute(q, dq, gravity_, out);
+  kernel_->compute({q.data(), dq.data()}, gravity_, out);
+}
+
+void FastArm::pair_with(const ArmModel& other) {
+  const auto* partner = dynamic_cast<const FastArm*>(&other);
+  pair_kernel_ = partner == nullptr ? nullptr : make_pair_kernel(kernel_->chain(), partner->kernel_->chain());
+  partner_ = pair_kernel_ == nullptr ? nullptr : partner;
+}
+
+void FastArm::compute_with(ArmModel& other, const Eigen::Ref<const VectorX>& q, const Eigen::Ref<const VectorX>& dq,
+                           ArmTerms& out, const Eigen::Ref<const VectorX>& q_other,
+                           const Eigen::Ref<const VectorX>& dq_other, ArmTerms& out_other) {
+  if (&other != partner_) {
+    ArmModel::compute_with(other, q, dq, out, q_other, dq_other, out_other);
+    return;
+  }
+  auto& partner = static_cast<FastArm&>(other);
+  check_input(q, dq);
+  partner.check_input(q_other, dq_other);
+  if (out.dof() != dof()) out.resize(dof());
+  if (out_other.dof() != partner.dof()) out_other.resize(partner.dof());
+  pair_kernel_->compute({q.data(), dq.data()}, gravity_, out, {q_other.data(), dq_other.data()}, partner.gravity_,
+                        out_other);
 }
 
 }  // namespace reldyn

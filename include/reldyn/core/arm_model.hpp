@@ -79,7 +79,20 @@ class ArmModel {
   virtual void compute(const Eigen::Ref<const VectorX>& q, const Eigen::Ref<const VectorX>& dq,
                        ArmTerms& out) = 0;
 
+  /// This arm's terms and `other`'s in one call, each equal to its own compute() to rounding.
+  /// The default calls compute() for each; a backend that can evaluate two arms at once
+  /// overrides it, for the arm it was paired with by pair_with().
+  virtual void compute_with(ArmModel& other, const Eigen::Ref<const VectorX>& q, const Eigen::Ref<const VectorX>& dq,
+                            ArmTerms& out, const Eigen::Ref<const VectorX>& q_other,
+                            const Eigen::Ref<const VectorX>& dq_other, ArmTerms& out_other);
+
+  /// Prepares compute_with(other) where the backend can do better than two compute() calls;
+  /// does nothing by default. May allocate: call it once (DualArm does, for its two arms), not
+  /// per cycle. `other` must outlive the pairing.
+  virtual void pair_with(const ArmModel& other) { (void)other; }
+
   /// An independent copy (same description, own scratch memory), e.g. for another thread.
+  /// A copy is paired with nothing.
   virtual std::unique_ptr<ArmModel> clone() const = 0;
 
  protected:

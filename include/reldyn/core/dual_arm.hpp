@@ -35,6 +35,12 @@ class DualArm {
   /// A workspace sized for this dual arm.
   DualArmData make_data() const { return DualArmData(arm_A_->dof(), arm_B_->dof(), model_); }
 
+  /// Both arms' terms for (q, q̇), each of length dof(): ArmModel::compute_with, so that a
+  /// backend that evaluates two arms at once does (FastArm). Throws reldyn::Error on a wrong size
+  /// or a non-finite value.
+  void compute_arm_terms(const Eigen::Ref<const VectorX>& q, const Eigen::Ref<const VectorX>& dq,
+                         ArmTerms& terms_A, ArmTerms& terms_B);
+
   /// Both arms' terms, relative kinematics and the operational space for (q, q̇), each of
   /// length dof(). Throws reldyn::Error on a wrong size or a non-finite value, and
   /// SingularConfiguration where J_R has lost rank and options.singularity is none.

@@ -36,12 +36,26 @@ class FastArm final : public ArmModel {
                ArmTerms& out) override;
   std::unique_ptr<ArmModel> clone() const override;
 
-  /// The algorithm behind compute(), for one storage size (defined in fast_arm.cpp).
+  /// Pairs this arm with another FastArm of the same joint structure (same number of joints,
+  /// same types), whatever its links and inertias: compute_with() then runs both arms' recursions
+  /// in lockstep, one lane of a two-double scalar each (src/fast/two_lanes.hpp), with the same
+  /// arithmetic as two compute() calls. Any other arm is not paired.
+  void pair_with(const ArmModel& other) override;
+  void compute_with(ArmModel& other, const Eigen::Ref<const VectorX>& q, const Eigen::Ref<const VectorX>& dq,
+                    ArmTerms& out, const Eigen::Ref<const VectorX>& q_other,
+                    const Eigen::Ref<const VectorX>& dq_other, ArmTerms& out_other) override;
+  /// Whether compute_with(other) runs both arms in lockstep.
+  bool paired_with(const ArmModel& other) const { return &other == partner_; }
+
+  /// The algorithms behind compute() and compute_with(), per storage size (fast_arm.cpp).
   class Kernel;
+  class PairKernel;
 
  private:
   FastArm(const FastArm& other);
   std::unique_ptr<Kernel> kernel_;
+  std::unique_ptr<PairKernel> pair_kernel_;
+  const FastArm* partner_ = nullptr;
 };
 
 }  // namespace reldyn
