@@ -19,6 +19,54 @@ using Vec3 = Eigen::Matrix<T, 3, 1>;
 template <typename T>
 using Mat3 = Eigen::Matrix<T, 3, 3>;
 
+// A symmetric 3x3 matrix (a rotational inertia) by its six distinct entries: the backward pass
+// turns and sums one per body, and the full 3x3 products did the off-diagonal work twice.
+template <typename T = double>
+struct Symmetric3 {
+  T xx, yy, zz, xy, xz, yz;
+
+  static Symmetric3 zero() { return {T(0.0), T(0.0), T(0.0), T(0.0), T(0.0), T(0.0)}; }
+  static Symmetric3 of(const Mat3<T>& m) { return {m(0, 0), m(1, 1), m(2, 2), m(0, 1), m(0, 2), m(1, 2)}; }
+  Mat3<T> full() const {
+    Mat3<T> m;
+    m << xx, xy, xz, xy, yy, yz, xz, yz, zz;
+    return m;
+  }
+
+  // R S Rᵀ: X = R S, then the upper triangle of X Rᵀ.
+  Symmetric3 rotated(const Mat3<T>& R) const {
+    Mat3<T> X;
+    for (int r = 0; r < 3; ++r) {
+      X(r, 0) = R(r, 0) * xx + R(r, 1) * xy + R(r, 2) * xz;
+      X(r, 1) = R(r, 0) * xy + R(r, 1) * yy + R(r, 2) * yz;
+      X(r, 2) = R(r, 0) * xz + R(r, 1) * yz + R(r, 2) * zz;
+    }
+    const auto entry = [&](int r, int c) { return X(r, 0) * R(c, 0) + X(r, 1) * R(c, 1) + X(r, 2) * R(c, 2); };
+    return {entry(0, 0), entry(1, 1), entry(2, 2), entry(0, 1), entry(0, 2), entry(1, 2)};
+  }
+
+  // += m (|c|² I − c cᵀ): a point mass m at c (parallel axes).
+  void add_point_mass(const T& m, const Vec3<T>& c) {
+    const Vec3<T> mc = m * c;
+    xx += mc(1) * c(1) + mc(2) * c(2);
+    yy += mc(0) * c(0) + mc(2) * c(2);
+    zz += mc(0) * c(0) + mc(1) * c(1);
+    xy -= mc(0) * c(1);
+    xz -= mc(0) * c(2);
+    yz -= mc(1) * c(2);
+  }
+
+  Symmetric3& operator+=(const Symmetric3& o) {
+    xx += o.xx, yy += o.yy, zz += o.zz, xy += o.xy, xz += o.xz, yz += o.yz;
+    return *this;
+  }
+
+  Vec3<T> operator*(const Vec3<T>& v) const {
+    return Vec3<T>(xx * v(0) + xy * v(1) + xz * v(2), xy * v(0) + yy * v(1) + yz * v(2),
+                   xz * v(0) + yz * v(1) + zz * v(2));
+  }
+};
+
 // One moving joint and the rigid body it carries (its child link plus every fixed link up to
 // the next moving joint), in the body frame B: the joint frame rotated so that the axis is z.
 // T is double for one arm, TwoLanes for two arms computed in lockstep (two_lanes.hpp).
@@ -29,7 +77,7 @@ struct Joint {
   bool prismatic = false;
   T mass = 0.0;
   Vec3<T> com = Vec3<T>::Zero();           // in B
-  Mat3<T> rotational = Mat3<T>::Zero();    // about the COM, B axes
+  Symmetric3<T> rotational = Symmetric3<T>::zero();  // about the COM, B axes
 };
 
 // Per-body quantities of one compute(), all in the base frame.
@@ -64,7 +112,8 @@ void add_inertia(Joint<>& body, const Pose& link_in_body, const BodyInertia& lin
   const auto shift = [](double m, const Vector3& d) {
     return Matrix3(m * (d.squaredNorm() * Matrix3::Identity() - d * d.transpose()));
   };
-  body.rotational += shift(body.mass, body.com - total_com) + rotational + shift(link.mass, com - total_com);
+  body.rotational = Symmetric3<>::of(body.rotational.full() + shift(body.mass, body.com - total_com) + rotational +
+                                      shift(link.mass, com - total_com));
   body.mass = mass;
   body.com = total_com;
 }
@@ -162,7 +211,7 @@ class Recursion {
       joint.rotation = Mat3<T>::NullaryExpr(3, 3, zip([&](const ChainModel& c) { return at(c).rotation; }));
       joint.position = Vec3<T>::NullaryExpr(3, 1, zip([&](const ChainModel& c) { return at(c).position; }));
       joint.com = Vec3<T>::NullaryExpr(3, 1, zip([&](const ChainModel& c) { return at(c).com; }));
-      joint.rotational = Mat3<T>::NullaryExpr(3, 3, zip([&](const ChainModel& c) { return at(c).rotational; }));
+      joint.rotational = Symmetric3<T>::of(Mat3<T>::NullaryExpr(3, 3, zip([&](const ChainModel& c) { return at(c).rotational.full(); })));
       for (int k = 0; k < kLanes; ++k) set_lane(joint.mass, k, at(*chains[k]).mass);
       joint.prismatic = at(*chains[0]).prismatic;
     }
@@ -265,18 +314,18 @@ class Recursion {
     }
     T mass = 0.0;
     Vec3<T> first_moment = Vec3<T>::Zero();
-    Mat3<T> inertia_origin = Mat3<T>::Zero();
+    Symmetric3<T> inertia_origin = Symmetric3<T>::zero();
     Vec3<T> force = Vec3<T>::Zero(), moment = Vec3<T>::Zero();  // moment about the base origin
     for (int i = dof_ - 1; i >= 0; --i) {
       const Joint<T>& joint = joints_[i];
       const BodyState<T>& s = states_[i];
-      const Mat3<T> rotational = s.rotation * joint.rotational * s.rotation.transpose();
+      const Symmetric3<T> rotational = joint.rotational.rotated(s.rotation);
       const Vec3<T> lever = s.rotation * joint.com;
       const Vec3<T> com = s.position + lever;
       mass += joint.mass;
       first_moment += joint.mass * com;
       inertia_origin += rotational;
-      inertia_origin.noalias() += joint.mass * (com.squaredNorm() * Mat3<T>::Identity() - com * com.transpose());
+      inertia_origin.add_point_mass(joint.mass, com);
 
       // Newton–Euler at q̈ = 0 without gravity.
       const Vec3<T> com_acc = s.acceleration + s.alpha.cross(lever) + s.omega.cross(s.omega.cross(lever));
