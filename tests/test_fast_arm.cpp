@@ -84,10 +84,15 @@ const ArmCase kCases[] = {
     {"lwr4_gripper", 0, "lwr4_gripper.urdf", "lwr_base", "gripper_tcp"},
     {"lwr4_sponge", 0, "lwr4_sponge.urdf", "lwr_base", "sponge_tcp"},
     {"lwr4_link_6", 0, "lwr4_sponge.urdf", "lwr_base", "lwr_link_6"},
+    {"ur5", 0, "ur5.urdf", "ur5_base", "ur5_tool0"},  // joint origins turned by π/2: signed permutations
     {"test_arm_4", 4, nullptr, "base", "tcp"},
     {"test_arm_7", 7, nullptr, "base", "tcp"},
     {"test_arm_9_dynamic", 9, nullptr, "base", "tcp"},
 };
+
+const ArmCase& case_named(const std::string& label) {
+  return *std::find_if(std::begin(kCases), std::end(kCases), [&](const ArmCase& c) { return label == c.label; });
+}
 
 std::string urdf_path(const ArmCase& arm) {
   if (arm.test_arm_joints == 0) return source_path(std::string("models/") + arm.file);
@@ -213,7 +218,7 @@ TEST(PairedFastArms, SameStructurePairsAndMatchesSeparateComputes) {
   ASSERT_TRUE(gripper.paired_with(sponge));
   EXPECT_LT(paired_deviation(gripper, sponge, 100), 1e-13);
 
-  const std::string path = urdf_path(kCases[6]);
+  const std::string path = urdf_path(case_named("test_arm_9_dynamic"));
   FastArm long_a(path, "base", "tcp"), long_b(path, "base", "tcp");
   long_a.pair_with(long_b);
   ASSERT_TRUE(long_a.paired_with(long_b));
@@ -222,7 +227,7 @@ TEST(PairedFastArms, SameStructurePairsAndMatchesSeparateComputes) {
 
 TEST(PairedFastArms, OtherArmsAreComputedOneByOne) {
   FastArm lwr(source_path("models/lwr4.urdf"), "lwr_base", "lwr_flange");
-  FastArm short_arm(urdf_path(kCases[4]), "base", "tcp");  // 4 joints
+  FastArm short_arm(urdf_path(case_named("test_arm_4")), "base", "tcp");  // 4 joints
   FastArm lwr_6(source_path("models/lwr4_sponge.urdf"), "lwr_base", "lwr_link_6");  // 6 joints
   KdlArm kdl(source_path("models/lwr4.urdf"), "lwr_base", "lwr_flange");
   for (ArmModel* other : std::initializer_list<ArmModel*>{&short_arm, &lwr_6, &kdl}) {

@@ -73,6 +73,10 @@ struct Symmetric3 {
 template <typename T = double>
 struct Joint {
   Mat3<T> rotation = Mat3<T>::Identity();  // B at q = 0 in the parent body's B (or the base)
+  // Most URDF frames turn by multiples of 90°, so `rotation` is often a signed permutation:
+  // column c is sign[c] times unit vector source[c] (source[0] < 0: it is not one).
+  std::array<int, 3> source{-1, -1, -1};
+  Vec3<T> sign = Vec3<T>::Zero();
   Vec3<T> position = Vec3<T>::Zero();
   bool prismatic = false;
   T mass = 0.0;
@@ -118,6 +122,22 @@ void add_inertia(Joint<>& body, const Pose& link_in_body, const BodyInertia& lin
   body.com = total_com;
 }
 
+// Fills joint.source and joint.sign where joint.rotation is a signed permutation to 1e-12 (the
+// entries it rounds are the 1e-16 leftovers of cos(π/2) and of turning axes onto z).
+void find_signed_permutation(Joint<>& joint) {
+  constexpr double kTolerance = 1e-12;
+  Joint<> found = joint;
+  for (int c = 0; c < 3; ++c) {
+    Eigen::Index row;
+    const double largest = joint.rotation.col(c).cwiseAbs().maxCoeff(&row);
+    if (std::abs(largest - 1.0) > kTolerance || joint.rotation.col(c).squaredNorm() - 1.0 > kTolerance) return;
+    found.source[static_cast<std::size_t>(c)] = static_cast<int>(row);
+    found.sign(c) = joint.rotation(row, c) > 0.0 ? 1.0 : -1.0;
+  }
+  joint.source = found.source;
+  joint.sign = found.sign;
+}
+
 ChainModel build_chain(const ArmDescription& description) {
   ChainModel chain;
   Pose frame;  // the current link's frame in the last body's B (the base frame before any joint)
@@ -141,6 +161,7 @@ ChainModel build_chain(const ArmDescription& description) {
                 description.tip_link + "' has no moving joint");
   }
   chain.tip = frame;
+  for (Joint<>& joint : chain.joints) find_signed_permutation(joint);
   return chain;
 }
 
@@ -214,6 +235,13 @@ class Recursion {
       joint.rotational = Symmetric3<T>::of(Mat3<T>::NullaryExpr(3, 3, zip([&](const ChainModel& c) { return at(c).rotational.full(); })));
       for (int k = 0; k < kLanes; ++k) set_lane(joint.mass, k, at(*chains[k]).mass);
       joint.prismatic = at(*chains[0]).prismatic;
+      // A signed permutation in lockstep only if it permutes alike in every lane.
+      bool same_source = true;
+      for (int k = 0; k < kLanes; ++k) same_source = same_source && at(*chains[k]).source == at(*chains[0]).source;
+      if (same_source && at(*chains[0]).source[0] >= 0) {
+        joint.source = at(*chains[0]).source;
+        joint.sign = Vec3<T>::NullaryExpr(3, 1, zip([&](const ChainModel& c) { return at(c).sign; }));
+      }
     }
     tip_rotation_ = Mat3<T>::NullaryExpr(3, 3, zip([](const ChainModel& c) { return c.tip.rotation; }));
     tip_position_ = Vec3<T>::NullaryExpr(3, 1, zip([](const ChainModel& c) { return c.tip.position; }));
@@ -252,7 +280,12 @@ class Recursion {
         set_lane(q, k, in[k].q[i]);
         set_lane(dq, k, in[k].dq[i]);
       }
-      const Mat3<T> frame = parent.rotation * joint.rotation;  // the body at q = 0
+      Mat3<T> frame;  // the body at q = 0
+      if (joint.source[0] >= 0) {
+        for (int c = 0; c < 3; ++c) frame.col(c) = joint.sign(c) * parent.rotation.col(joint.source[c]);
+      } else {
+        frame.noalias() = parent.rotation * joint.rotation;
+      }
       const Vec3<T> z = frame.col(2);
       Vec3<T> delta = parent.rotation * joint.position;
       if (joint.prismatic) {
