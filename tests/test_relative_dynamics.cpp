@@ -155,6 +155,37 @@ TEST_F(RelativeDynamics, RejectsWrongSizes) {
   EXPECT_THROW(relative_torque(d.arm_A, d.arm_B, d.relative, Vector6::Zero(), VectorX(), tau), Error);
 }
 
+// An arm inertia that is not positive definite is named, whichever arm it is, both where the two
+// arms are factorised in lockstep (7 + 7) and where they are not (7 + 6).
+TEST(RelativeDynamicsErrors, NamesTheArmWhoseInertiaIsNotPositiveDefinite) {
+  const DualArmSetup setup = load_dual_arm_setup(reference_setup());
+  DualArm seven_seven = make_dual_arm(setup);
+  auto link_6 = std::make_unique<KdlArm>(setup.arm_B.urdf, "lwr_base", "lwr_link_6");
+  DualArm seven_six(make_arm_model(setup, setup.arm_A, ArmBackend::kdl), std::move(link_6), setup.mounting());
+  for (DualArm* dual : {&seven_seven, &seven_six}) {
+    DualArmData d = dual->make_data();
+    const VectorX q = VectorX::Constant(dual->dof(), 0.3);
+    dual->compute_kinematics(q, VectorX::Zero(dual->dof()), d);
+    const ArmTerms good_A = d.arm_A, good_B = d.arm_B;
+    const auto message = [&](bool break_A, bool break_B) -> std::string {
+      d.arm_A = good_A;
+      d.arm_B = good_B;
+      if (break_A) d.arm_A.inertia(2, 2) = -1.0;
+      if (break_B) d.arm_B.inertia(4, 4) = -1.0;
+      try {
+        compute_operational_space(dual->model(), d.arm_A, d.arm_B, {}, d.relative);
+      } catch (const Error& e) {
+        return e.what();
+      }
+      return "no error";
+    };
+    EXPECT_EQ(message(true, false), "joint inertia of arm A is not positive definite") << dual->dof();
+    EXPECT_EQ(message(false, true), "joint inertia of arm B is not positive definite") << dual->dof();
+    EXPECT_EQ(message(true, true), "joint inertia of arm A is not positive definite") << dual->dof();
+    EXPECT_EQ(message(false, false), "no error") << dual->dof();
+  }
+}
+
 // Arms of different sizes: the LWR (7) with the same LWR cut at link 6 (6 joints).
 TEST(RelativeDynamicsMixed, SevenPlusSixArms) {
   const DualArmSetup setup = load_dual_arm_setup(reference_setup());

@@ -10,6 +10,7 @@
 
 #include "reldyn/core/error.hpp"
 #include "reldyn/core/fixed_size.hpp"
+#include "reldyn/core/two_lanes.hpp"
 
 namespace reldyn {
 
@@ -52,22 +53,23 @@ using fixed_size::ConstMap;
 using fixed_size::MutableMap;
 using fixed_size::sum_of;
 
-// In-place Cholesky A = L Lᵀ on the lower triangle; false unless A is positive definite.
-// Scalar loops: for these sizes they beat Eigen's LLT (blocked, dynamic-size inner products).
-// The column below the diagonal is scaled by one reciprocal: a division per entry kept the
-// divider busy on the critical path (sqrt → divisions → next column).
+// In-place Cholesky A = L Lᵀ on the lower triangle; false unless A is positive definite (in
+// every lane, for TwoLanes). Scalar loops: for these sizes they beat Eigen's LLT (blocked,
+// dynamic-size inner products). The column below the diagonal is scaled by one reciprocal: a
+// division per entry kept the divider busy on the critical path (sqrt → divisions → next column).
 template <typename M>
 bool cholesky_in_place(Eigen::MatrixBase<M> const& a_) {
+  using Scalar = typename M::Scalar;
   auto& a = const_cast<Eigen::MatrixBase<M>&>(a_);
   const Eigen::Index n = a.rows();
   for (Eigen::Index j = 0; j < n; ++j) {
-    double d = a(j, j);
+    Scalar d = a(j, j);
     for (Eigen::Index k = 0; k < j; ++k) d -= a(j, k) * a(j, k);
-    if (!(d > 0.0)) return false;
-    a(j, j) = std::sqrt(d);
-    const double reciprocal = 1.0 / a(j, j);
+    if (!positive(d)) return false;
+    a(j, j) = square_root(d);
+    const Scalar reciprocal = Scalar(1.0) / a(j, j);
     for (Eigen::Index i = j + 1; i < n; ++i) {
-      double s = a(i, j);
+      Scalar s = a(i, j);
       for (Eigen::Index k = 0; k < j; ++k) s -= a(i, k) * a(j, k);
       a(i, j) = s * reciprocal;
     }
@@ -91,7 +93,7 @@ void forward_substitute_columns(const Eigen::MatrixBase<ML>& L, Eigen::MatrixBas
   auto& x = const_cast<Eigen::MatrixBase<MX>&>(x_);
   for (Eigen::Index i = 0; i < L.rows(); ++i) {
     for (Eigen::Index k = 0; k < i; ++k) x.col(i) -= L(i, k) * x.col(k);
-    x.col(i) *= 1.0 / L(i, i);
+    x.col(i) *= typename ML::Scalar(1.0) / L(i, i);
   }
 }
 
@@ -326,6 +328,28 @@ void half_solve(const MatrixX& cholesky, const Eigen::MatrixBase<JBlock>& J_i, M
   forward_substitute_columns(ConstMap<Ni, Ni>(cholesky.data(), n, n), Z);
 }
 
+// factor_arm and half_solve for both arms at once, lane 0 arm A and lane 1 arm B (two_lanes.hpp):
+// the two factorisations and solves are the same operations on different numbers, so each
+// packed operation serves both arms. Fixed equal sizes only (the lanes live on the stack); false,
+// with nothing thrown, if either joint inertia is not positive definite.
+template <int N, typename JBlockA, typename JBlockB>
+bool factor_and_half_solve_in_lockstep(const ArmTerms& arm_A, const ArmTerms& arm_B, const Eigen::MatrixBase<JBlockA>& J_A,
+                                       const Eigen::MatrixBase<JBlockB>& J_B, RelativeData& data) {
+  const ConstMap<N, N> A_A(arm_A.inertia.data(), N, N), A_B(arm_B.inertia.data(), N, N);
+  Eigen::Matrix<TwoLanes, N, N> L = Eigen::Matrix<TwoLanes, N, N>::NullaryExpr(
+      [&](Eigen::Index i, Eigen::Index j) { return TwoLanes(A_A(i, j), A_B(i, j)); });
+  if (!cholesky_in_place(L)) return false;
+  Eigen::Matrix<TwoLanes, 6, N> Z = Eigen::Matrix<TwoLanes, 6, N>::NullaryExpr(
+      [&](Eigen::Index r, Eigen::Index c) { return TwoLanes(J_A(r, c), J_B(r, c)); });
+  forward_substitute_columns(L, Z);
+  const auto arm = [](int k) { return [k](const TwoLanes& x) { return x.lane[k]; }; };
+  MutableMap<N, N>(data.cholesky_A.data(), N, N) = L.unaryExpr(arm(0));
+  MutableMap<N, N>(data.cholesky_B.data(), N, N) = L.unaryExpr(arm(1));
+  MutableMap<6, N>(data.half_solved_j_A.data(), 6, N) = Z.unaryExpr(arm(0));
+  MutableMap<6, N>(data.half_solved_j_B.data(), 6, N) = Z.unaryExpr(arm(1));
+  return true;
+}
+
 template <int NA, int NB>
 void operational_space(const RelativeModel& model, const ArmTerms& arm_A, const ArmTerms& arm_B,
                        const OperationalSpaceOptions& options, RelativeData& data) {
@@ -340,12 +364,18 @@ void operational_space(const RelativeModel& model, const ArmTerms& arm_A, const 
   data.op.velocity = identity ? data.velocity_identity_wrench : data.velocity;
 
   // One Cholesky factorisation per arm; Z_i = J_i L_i⁻ᵀ, so that J_i A_i⁻¹ J_iᵀ = Z_i Z_iᵀ.
-  // Both factorisations first: they are independent chains of square roots and divisions that
-  // the core overlaps when they are next to each other.
-  factor_arm<NA>(arm_A, "A", data.cholesky_A);
-  factor_arm<NB>(arm_B, "B", data.cholesky_B);
-  half_solve<NA>(data.cholesky_A, J.template leftCols<NA>(nA), data.half_solved_j_A);
-  half_solve<NB>(data.cholesky_B, J.template rightCols<NB>(nB), data.half_solved_j_B);
+  bool in_lockstep = false;
+  if constexpr (NA == NB && NA != Eigen::Dynamic) {
+    in_lockstep = factor_and_half_solve_in_lockstep<NA>(arm_A, arm_B, J.template leftCols<NA>(), J.template rightCols<NB>(), data);
+  }
+  if (!in_lockstep) {  // other sizes, or an inertia that is not positive definite (say which)
+    // Both factorisations first: independent chains of square roots and divisions that the
+    // core overlaps when they are next to each other.
+    factor_arm<NA>(arm_A, "A", data.cholesky_A);
+    factor_arm<NB>(arm_B, "B", data.cholesky_B);
+    half_solve<NA>(data.cholesky_A, J.template leftCols<NA>(nA), data.half_solved_j_A);
+    half_solve<NB>(data.cholesky_B, J.template rightCols<NB>(nB), data.half_solved_j_B);
+  }
   const ConstMap<6, NA> Z_A(data.half_solved_j_A.data(), 6, nA);
   const ConstMap<6, NB> Z_B(data.half_solved_j_B.data(), 6, nB);
 

@@ -8,7 +8,7 @@
 
 #include "reldyn/core/error.hpp"
 #include "reldyn/urdf/arm_description.hpp"
-#include "two_lanes.hpp"
+#include "reldyn/core/two_lanes.hpp"
 
 namespace reldyn {
 

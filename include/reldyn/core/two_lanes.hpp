@@ -35,11 +35,16 @@ struct TwoLanes {
     lane *= o.lane;
     return *this;
   }
+  TwoLanes& operator/=(const TwoLanes& o) {
+    lane /= o.lane;
+    return *this;
+  }
 };
 
 inline TwoLanes operator+(TwoLanes a, const TwoLanes& b) { return a += b; }
 inline TwoLanes operator-(TwoLanes a, const TwoLanes& b) { return a -= b; }
 inline TwoLanes operator*(TwoLanes a, const TwoLanes& b) { return a *= b; }
+inline TwoLanes operator/(TwoLanes a, const TwoLanes& b) { return a /= b; }
 inline TwoLanes operator-(const TwoLanes& a) { return TwoLanes(-a.lane); }
 
 /// The number of arms a kernel scalar carries, and one arm's value of it.
@@ -52,6 +57,13 @@ inline double lane(double x, int) { return x; }
 inline double lane(const TwoLanes& x, int k) { return x.lane[k]; }
 inline void set_lane(double& x, int, double value) { x = value; }
 inline void set_lane(TwoLanes& x, int k, double value) { x.lane[k] = value; }
+
+/// Whether x > 0 in every lane (false for NaN).
+inline bool positive(double x) { return x > 0.0; }
+inline bool positive(const TwoLanes& x) { return x.lane[0] > 0.0 && x.lane[1] > 0.0; }
+
+inline double square_root(double x) { return std::sqrt(x); }
+inline TwoLanes square_root(const TwoLanes& x) { return TwoLanes(std::sqrt(x.lane[0]), std::sqrt(x.lane[1])); }
 
 inline void sin_cos(double x, double& s, double& c) {
   s = std::sin(x);
