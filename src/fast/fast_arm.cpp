@@ -126,16 +126,17 @@ void add_inertia(Joint<>& body, const Pose& link_in_body, const BodyInertia& lin
 // entries it rounds are the 1e-16 leftovers of cos(π/2) and of turning axes onto z).
 void find_signed_permutation(Joint<>& joint) {
   constexpr double kTolerance = 1e-12;
-  Joint<> found = joint;
+  std::array<int, 3> source{};
+  Vector3 sign;
   for (int c = 0; c < 3; ++c) {
     Eigen::Index row;
     const double largest = joint.rotation.col(c).cwiseAbs().maxCoeff(&row);
     if (std::abs(largest - 1.0) > kTolerance || joint.rotation.col(c).squaredNorm() - 1.0 > kTolerance) return;
-    found.source[static_cast<std::size_t>(c)] = static_cast<int>(row);
-    found.sign(c) = joint.rotation(row, c) > 0.0 ? 1.0 : -1.0;
+    source[static_cast<std::size_t>(c)] = static_cast<int>(row);
+    sign(c) = joint.rotation(row, c) > 0.0 ? 1.0 : -1.0;
   }
-  joint.source = found.source;
-  joint.sign = found.sign;
+  joint.source = source;
+  joint.sign = sign;
 }
 
 ChainModel build_chain(const ArmDescription& description) {

@@ -1,9 +1,11 @@
 /// @file
-/// TwoLanes: a scalar that holds two doubles and computes both at once, lane 0 for one arm and
-/// lane 1 for the other. It is a scalar type for Eigen (NumTraits below), so that the FastArm
-/// kernel written for double also runs two arms of the same joint structure in lockstep: every
-/// addition or multiplication is one packed SSE2/AVX instruction for both arms (the compiler
-/// vectorises the two-element loops), where two separate runs need two scalar instructions.
+/// TwoLanes: a scalar that holds two doubles and computes both at once, lane 0 for arm A and
+/// lane 1 for arm B. It is a scalar type for Eigen (NumTraits below), so that code written for
+/// double also runs two arms in lockstep, each addition, multiplication or division one packed
+/// SSE2/AVX instruction for both arms where two separate runs need two scalar ones. Used by
+/// FastArm's recursions (two arms of the same joint structure) and by the operational space's
+/// factorisations (two arms of the same size); an implementation detail of those kernels, not
+/// part of reldyn's API.
 #pragma once
 
 #include <cmath>
