@@ -61,10 +61,10 @@ struct Symmetric3 {
     return *this;
   }
 
-  Vec3<T> operator*(const Vec3<T>& v) const {
-    return Vec3<T>(xx * v(0) + xy * v(1) + xz * v(2), xy * v(0) + yy * v(1) + yz * v(2),
-                   xz * v(0) + yz * v(1) + zz * v(2));
-  }
+  // Through the full matrix, as Eigen's lazy 3x3 product: a Vec3 built from three sums made the
+  // double kernel store three scalars that the next sum loaded as one 16-byte packet, a stalled
+  // store-to-load forwarding that took 11 % of the one-arm backward pass.
+  Vec3<T> operator*(const Vec3<T>& v) const { return full() * v; }
 };
 
 // One moving joint and the rigid body it carries (its child link plus every fixed link up to
@@ -337,10 +337,10 @@ class Recursion {
   }
 
   // From the tip down: composite inertia of the subtree (mass, first moment, rotational inertia
-  // about the base origin) for A and g, and the subtree's Newton–Euler wrench for h. The columns
-  // of A go to a buffer of T first and to the outputs in one sweep at the end: with the stores
-  // into both arms' matrices inside the loop, the paired control cycle was no faster than two
-  // single runs (docs/performance.md).
+  // about the base origin) for A and g, and the subtree's Newton–Euler wrench for h. For two
+  // arms the columns of A go to a buffer of T first and to the outputs in one sweep at the end:
+  // with the stores into both arms' matrices inside the loop, the paired control cycle was no
+  // faster than two single runs (docs/performance.md).
   [[gnu::flatten]] void backward_pass(const std::array<const Vector3*, kLanes>& gravity_in, const std::array<ArmTerms*, kLanes>& out) {
     Vec3<T> gravity;
     for (int r = 0; r < 3; ++r) {
@@ -379,9 +379,15 @@ class Recursion {
       const Vec3<T> f_moment = inertia_origin * s.s_angular + first_moment.cross(s.s_linear);
       const Vec3<T> f_force = mass * s.s_linear - first_moment.cross(s.s_angular);
       for (int j = 0; j <= i; ++j) {
-        inertia_(j, i) = states_[j].s_angular.dot(f_moment) + states_[j].s_linear.dot(f_force);
+        const T a = states_[j].s_angular.dot(f_moment) + states_[j].s_linear.dot(f_force);
+        if constexpr (kLanes == 1) {  // one arm: straight into A, the buffer pays only for two
+          out[0]->inertia(j, i) = out[0]->inertia(i, j) = a;
+        } else {
+          inertia_(j, i) = a;
+        }
       }
     }
+    if constexpr (kLanes == 1) return;
     // Each arm's A in one sweep (the upper triangle, mirrored).
     for (int k = 0; k < kLanes; ++k) {
       MatrixX& A = out[k]->inertia;
