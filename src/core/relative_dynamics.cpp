@@ -342,7 +342,7 @@ bool factor_and_half_solve_in_lockstep(const ArmTerms& arm_A, const ArmTerms& ar
   Eigen::Matrix<TwoLanes, 6, N> Z = Eigen::Matrix<TwoLanes, 6, N>::NullaryExpr(
       [&](Eigen::Index r, Eigen::Index c) { return TwoLanes(J_A(r, c), J_B(r, c)); });
   forward_substitute_columns(L, Z);
-  const auto arm = [](int k) { return [k](const TwoLanes& x) { return x.lane[k]; }; };
+  const auto arm = [](int k) { return [k](const TwoLanes& x) { return lane(x, k); }; };
   MutableMap<N, N>(data.cholesky_A.data(), N, N) = L.unaryExpr(arm(0));
   MutableMap<N, N>(data.cholesky_B.data(), N, N) = L.unaryExpr(arm(1));
   MutableMap<6, N>(data.half_solved_j_A.data(), 6, N) = Z.unaryExpr(arm(0));

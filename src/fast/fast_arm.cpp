@@ -217,7 +217,7 @@ class Recursion {
     if constexpr (MaxDof == Eigen::Dynamic) {
       joints_.resize(chains[0]->joints.size());
       states_.resize(chains[0]->joints.size());
-      inertia_.resize(dof_, dof_);
+      if constexpr (kLanes > 1) inertia_.resize(dof_, dof_);  // one arm writes A directly
     }
     // Lane k of every constant is arm k's value.
     const auto zip = [&chains](auto member) {
@@ -402,14 +402,13 @@ class Recursion {
   Vec3<T> tip_position_;
   Storage<MaxDof, Joint<T>> joints_;
   Storage<MaxDof, BodyState<T>> states_;
-  Eigen::Matrix<T, MaxDof, MaxDof> inertia_;  // upper triangle of A (lanes: arms)
+  Eigen::Matrix<T, MaxDof, MaxDof> inertia_;  // upper triangle of A for two arms (lanes: arms)
 };
 
 template <int MaxDof>
 class KernelImpl final : public FastArm::Kernel {
  public:
   explicit KernelImpl(const ChainModel& chain) : chain_(chain), recursion_({&chain_}) {}
-  KernelImpl(const KernelImpl& other) : chain_(other.chain_), recursion_({&chain_}) {}
 
   std::unique_ptr<FastArm::Kernel> clone() const override { return std::make_unique<KernelImpl>(*this); }
   const ChainModel& chain() const override { return chain_; }
