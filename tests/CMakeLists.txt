@@ -23,6 +23,7 @@ target_include_directories(test_non_modular PRIVATE ${orocos_kdl_INCLUDE_DIRS})
 reldyn_add_test(test_setup SOURCES test_setup.cpp LIBS reldyn_backends)
 reldyn_add_test(test_gravity_hold SOURCES test_gravity_hold.cpp LIBS reldyn_backends mujoco::mujoco)
 reldyn_add_test(test_fast_arm SOURCES test_fast_arm.cpp LIBS reldyn_fast reldyn_kdl)
+reldyn_add_test(test_two_lanes SOURCES test_two_lanes.cpp LIBS reldyn_core)
 reldyn_add_test(test_no_allocation SOURCES test_no_allocation.cpp
   LIBS reldyn_bench reldyn_allocation_counter)
 # The optimised control cycle against a straightforward implementation of its equations.

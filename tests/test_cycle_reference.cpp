@@ -125,6 +125,9 @@ class ReferenceController {
     return torque(a, b, in, f_R).cast<double>();
   }
 
+  // The torques of the last step before the clamp to the limits.
+  const VectorX& requested() const { return requested_; }
+
  private:
   // The reading without the tool's weight and bias, low-pass filtered, as f_R in {2}.
   Vec6 measured_wrench(const FtReading& raw, const Terms& a, const Terms& b) {
@@ -238,6 +241,7 @@ class ReferenceController {
       for (int i = 0; i < n; ++i) tau(i) += c_.joint_coulomb(i) * std::tanh(dq(i) / 0.02L);
     }
     const VecX limit = ext(c_.torque_limit);
+    requested_ = tau.cast<double>();
     saturated_ = (tau.cwiseAbs().array() > limit.array()).any();
     tau = tau.cwiseMax(-limit).cwiseMin(limit);
     if (!c_.send_gravity) tau -= g;
@@ -248,7 +252,7 @@ class ReferenceController {
   HybridControllerModel model_;
   HybridControllerConfig c_;
   int nA_, nB_;
-  VectorX posture_;
+  VectorX posture_, requested_;
   Vec6 integral_ = Vec6::Zero();
   bool saturated_ = false;
   Vec6 bias_, filtered_;
@@ -306,7 +310,10 @@ class CycleAgainstReference : public ::testing::TestWithParam<Variant> {
 };
 
 // Three passes over the bench states, the controllers' state (force integral, saturation,
-// F/T bias and filter) carried along.
+// F/T bias and filter) carried along. Both the requested torques and the applied ones, the
+// latter against the size of the former: the clamp to the limits is exact and shrinks ‖τ‖, not
+// the rounding of the law before it (with 5 % limits, 20 times less torque carries the same
+// error; in the bench's states the worst case then sat at 1e-12 before and after the same change).
 TEST_P(CycleAgainstReference, TorquesAgreeTo1e12) {
   DualArm arms = make_dual_arm(setup_, ArmBackend::fast);
   const std::vector<bench::CycleInput> inputs = bench::bench_inputs(arms, 64);
@@ -322,8 +329,12 @@ TEST_P(CycleAgainstReference, TorquesAgreeTo1e12) {
     const bench::CycleInput& in = inputs[static_cast<std::size_t>(i) % inputs.size()];
     const VectorX expected = reference.step(in);
     const VectorX& tau = controller.step(in.q, in.dq, in.ft, in.target, &in.absolute);
-    const double error = relative_error(tau, expected);
-    ASSERT_LT(error, kTolerance) << "state " << i << "\n tau " << tau.transpose() << "\n ref " << expected.transpose();
+    const VectorX& requested = reference.requested();
+    const double error = std::max(relative_error(controller.data().tau_requested, requested),
+                                  (tau - expected).norm() / std::max(requested.norm(), expected.norm()));
+    ASSERT_LT(error, kTolerance) << "state " << i << "\n tau " << tau.transpose() << "\n ref " << expected.transpose()
+                                 << "\n requested " << controller.data().tau_requested.transpose()
+                                 << "\n ref       " << requested.transpose();
     worst = std::max(worst, error);
     saturated += controller.data().saturated;
   }
