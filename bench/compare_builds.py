@@ -2,20 +2,45 @@
 """Two builds of `reldyn bench --json` run alternately (docs/performance.md): PAIRS pairs, each run
 pinned to one core, so that the machine's load hits both alike. Prints per pair the fast cycle and
 its stages of both builds, then the medians over pairs and new/old ratios.
-
-    bench/compare_builds.py OLD_RELDYN NEW_RELDYN [--old-lib DIR] [--pairs 5] [--cpu 1] [--setup models/dual_lwr4.yaml]
-
+    bench/compare_builds.py OLD_RELDYN NEW_RELDYN [--old-lib DIR] [--pairs 5] [--cpu 1] [--setup models/dual_lwr4.yaml] [--in-place]
 --old-lib: a folder with the old build's shared libraries (put first on LD_LIBRARY_PATH for the
 old binary; the build tree's binaries find their libraries through RUNPATH, which it overrides).
+Before every run, each build's shared libraries (--old-lib, or BUILD/src/*/lib*.so of a build tree's
+BUILD/bin/reldyn) are copied to a new folder put first on LD_LIBRARY_PATH: the same files, loaded
+from another copy, ran the cycle up to 15 % slower or faster here, so one placement per build is
+not a measurement (performance.md). --in-place runs the libraries where they are.
 """
 import argparse
+import glob
 import json
 import os
+import shutil
 import statistics
 import subprocess
+import tempfile
 
 
-def run(reldyn, setup, cpu, lib):
+def libraries(reldyn, lib):
+    """The shared libraries a build's binary runs with."""
+    if lib:
+        return glob.glob(os.path.join(lib, "*.so*"))
+    build = os.path.dirname(os.path.dirname(os.path.abspath(reldyn)))
+    return glob.glob(os.path.join(build, "src", "*", "lib*.so*"))
+
+
+def run(reldyn, setup, cpu, lib, in_place):
+    if in_place:
+        return run_with(reldyn, setup, cpu, lib)
+    with tempfile.TemporaryDirectory(prefix="reldyn-libs-") as copy:
+        files = libraries(reldyn, lib)
+        if not files:
+            raise SystemExit("compare_builds: no shared libraries found for " + reldyn)
+        for f in files:
+            shutil.copy2(f, copy)
+        return run_with(reldyn, setup, cpu, copy)
+
+
+def run_with(reldyn, setup, cpu, lib):
     env = dict(os.environ)
     if lib:
         env["LD_LIBRARY_PATH"] = lib
@@ -36,11 +61,12 @@ def main():
     ap.add_argument("--pairs", type=int, default=5)
     ap.add_argument("--cpu", type=int, default=1)
     ap.add_argument("--setup", default="models/dual_lwr4.yaml")
+    ap.add_argument("--in-place", action="store_true")
     args = ap.parse_args()
     old, new = [], []
     for i in range(args.pairs):
-        old.append(run(args.old, args.setup, args.cpu, args.old_lib))
-        new.append(run(args.new, args.setup, args.cpu, ""))
+        old.append(run(args.old, args.setup, args.cpu, args.old_lib, args.in_place))
+        new.append(run(args.new, args.setup, args.cpu, "", args.in_place))
         print("pair %d: cycle reldyn old %.0f ns, new %.0f ns" % (i + 1, old[-1]["cycle reldyn"], new[-1]["cycle reldyn"]))
     print("\nmedian of %d pairs (ns)                  old        new    new/old" % args.pairs)
     for key in new[0]:

@@ -9,6 +9,7 @@
 #pragma once
 
 #include <cmath>
+#include <cstring>
 
 #include <Eigen/Core>
 
@@ -65,7 +66,15 @@ inline bool positive(double x) { return x > 0.0; }
 inline bool positive(const TwoLanes& x) { return x.lane[0] > 0.0 && x.lane[1] > 0.0; }
 
 inline double square_root(double x) { return std::sqrt(x); }
-inline TwoLanes square_root(const TwoLanes& x) { return TwoLanes(std::sqrt(x.lane[0]), std::sqrt(x.lane[1])); }
+// Through Eigen's packet square root: one packed instruction for both lanes.
+inline TwoLanes square_root(const TwoLanes& x) {
+  Eigen::Array2d both;
+  std::memcpy(both.data(), &x.lane, sizeof x.lane);
+  both = both.sqrt();
+  TwoLanes out;
+  std::memcpy(&out.lane, both.data(), sizeof out.lane);
+  return out;
+}
 
 /// sin x and cos x of both lanes at once, within 2 ulp of std::sin and std::cos (tests/test_two_lanes.cpp).
 /// Calls to libm took a tenth of the control cycle, and each one made the kernel spill its vector
