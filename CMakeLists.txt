@@ -26,6 +26,15 @@ if(RELDYN_NATIVE_ARCH)
     add_compile_options(-Wno-maybe-uninitialized -Wno-array-bounds)
   endif()
 endif()
+# The control cycle's kernels (RELDYN_KERNEL, include/reldyn/core/kernel_clones.hpp) compiled
+# twice, for baseline x86-64 and for x86-64-v3 (AVX2, FMA), the loader picking the one the CPU
+# runs: the default build then takes about 0.8 of its time on such CPUs (docs/performance.md).
+# Results differ between CPUs with and without x86-64-v3 by rounding; OFF gives every CPU the
+# baseline code. GCC on x86-64 only; without effect with RELDYN_NATIVE_ARCH.
+option(RELDYN_KERNEL_CLONES "Compile the control cycle's kernels for x86-64-v3 too, chosen at load time" ON)
+if(NOT RELDYN_KERNEL_CLONES)
+  add_compile_definitions(RELDYN_NO_KERNEL_CLONES)
+endif()
 option(RELDYN_BUILD_PYTHON "Build the Python module (pybind11, Debian's /usr/bin/python3)" ON)
 # libFuzzer targets for the file loaders (tests/fuzz, docs/reliability.md): clang only, in a
 # build directory of its own; every target is then built with ASan + UBSan.

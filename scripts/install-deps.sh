@@ -15,6 +15,7 @@ packages=(
   libopencv-dev
   python3-distributed
   doxygen
+  qemu-user
 )
 
 missing=()

@@ -24,6 +24,7 @@ reldyn_add_test(test_setup SOURCES test_setup.cpp LIBS reldyn_backends)
 reldyn_add_test(test_gravity_hold SOURCES test_gravity_hold.cpp LIBS reldyn_backends mujoco::mujoco)
 reldyn_add_test(test_fast_arm SOURCES test_fast_arm.cpp LIBS reldyn_fast reldyn_kdl)
 reldyn_add_test(test_two_lanes SOURCES test_two_lanes.cpp LIBS reldyn_core)
+reldyn_add_test(test_kernel_clone SOURCES test_kernel_clone.cpp LIBS reldyn_core)
 reldyn_add_test(test_no_allocation SOURCES test_no_allocation.cpp
   LIBS reldyn_bench reldyn_allocation_counter)
 # The optimised control cycle against a straightforward implementation of its equations.
@@ -110,3 +111,14 @@ target_include_directories(test_task_sequencer PRIVATE ${PROJECT_SOURCE_DIR}/ben
 # failure holds the arms, the scenario's sections are strict (rendering tests skip without EGL).
 reldyn_add_test(test_vision_task SOURCES test_vision_task.cpp LIBS reldyn_sim)
 target_include_directories(test_vision_task PRIVATE ${PROJECT_SOURCE_DIR}/src/sim)
+
+# The kernels' baseline clone (include/reldyn/core/kernel_clones.hpp), which this machine's CPU
+# would not run: the kernels' tests again under qemu's user-mode emulation of a Westmere (SSE4.2,
+# no AVX). qemu-user is in scripts/install-deps.sh; without it these tests are not defined.
+find_program(RELDYN_QEMU qemu-x86_64)
+if(RELDYN_QEMU AND RELDYN_KERNEL_CLONES AND NOT RELDYN_NATIVE_ARCH AND CMAKE_SYSTEM_PROCESSOR STREQUAL "x86_64")
+  foreach(name test_kernel_clone test_two_lanes test_fast_arm test_cycle_reference)
+    add_test(NAME ${name}_baseline_clone COMMAND ${RELDYN_QEMU} -cpu Westmere $<TARGET_FILE:${name}>)
+    set_tests_properties(${name}_baseline_clone PROPERTIES ENVIRONMENT RELDYN_EXPECTED_KERNEL_CLONE=x86-64 TIMEOUT 300)
+  endforeach()
+endif()

@@ -46,6 +46,7 @@ void run(const bench::BenchConfig& config, bool json) {
     const nlohmann::json out = {
         {"setup", config.setup_path},
         {"instruction_sets", core_instruction_sets()},
+        {"kernel_clone", kernel_clone()},
         {"method", {{"warmup", config.warmup}, {"batches", config.batches}, {"batch_size", config.batch_size},
                     {"states", config.states}}},
         {"cycle_ns", medians_json(r.cycle)},
@@ -58,9 +59,10 @@ void run(const bench::BenchConfig& config, bool json) {
     std::cout << out.dump(2) << "\n";
     return;
   }
-  std::printf("reldyn bench %s: %d warm-up calls, then %d batches of %d calls per case, %d states; core built for %s\n",
+  std::printf("reldyn bench %s: %d warm-up calls, then %d batches of %d calls per case, %d states; core built for %s, "
+              "kernel clone %s\n",
               config.setup_path.c_str(), config.warmup, config.batches, config.batch_size, config.states,
-              core_instruction_sets());
+              core_instruction_sets(), kernel_clone());
   print_table("control cycle (HybridController::step), per backend", r.cycle, true);
   print_table("model cycle (DualArm::compute + relative_torque with tau0), per backend", r.model_cycle, true);
   print_table("stages (fast backend unless named)", r.stages, false);

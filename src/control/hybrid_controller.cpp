@@ -9,6 +9,7 @@
 #include "reldyn/control/controller_settings.hpp"
 #include "reldyn/core/error.hpp"
 #include "reldyn/core/fixed_size.hpp"
+#include "reldyn/core/kernel_clones.hpp"
 
 namespace reldyn {
 
@@ -246,7 +247,7 @@ void process_ft_reading(const HybridControllerConfig& c, const Matrix3& sensor_i
   }
 }
 
-void hybrid_control_step(const HybridControllerModel& model, const ArmTerms& arm_A,
+RELDYN_KERNEL void hybrid_control_step(const HybridControllerModel& model, const ArmTerms& arm_A,
                          const ArmTerms& arm_B, const Eigen::Ref<const VectorX>& q,
                          const Eigen::Ref<const VectorX>& dq, const FtReading& ft,
                          const RelativeTarget& target, const AbsoluteTarget* absolute,

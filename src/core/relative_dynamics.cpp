@@ -10,6 +10,7 @@
 
 #include "reldyn/core/error.hpp"
 #include "reldyn/core/fixed_size.hpp"
+#include "reldyn/core/kernel_clones.hpp"
 #include "reldyn/core/two_lanes.hpp"
 
 namespace reldyn {
@@ -143,7 +144,7 @@ RelativeData::RelativeData(const RelativeModel& model)
 namespace {
 
 template <int NA, int NB>
-void relative_kinematics(const RelativeModel& model, const ArmTerms& arm_A, const ArmTerms& arm_B,
+RELDYN_KERNEL void relative_kinematics(const RelativeModel& model, const ArmTerms& arm_A, const ArmTerms& arm_B,
                          const Eigen::Ref<const VectorX>& dq_all, RelativeData& data) {
   constexpr int N = sum_of(NA, NB);
   const int nA = model.dof_A();
@@ -256,8 +257,9 @@ void inverse_from_cholesky(const Matrix6& factor, Matrix6& inverse) {
   inverse.noalias() = U * U.transpose();
 }
 
-// Λ = V diag(1 / max(σ, σ_min)) Vᵀ for Λ⁻¹ = V diag(σ) Vᵀ. Fixed size: no heap.
-void clamped_inverse(const Matrix6& inverse_inertia, double min_eigenvalue, Matrix6& inertia) {
+// Λ = V diag(1 / max(σ, σ_min)) Vᵀ for Λ⁻¹ = V diag(σ) Vᵀ. Fixed size: no heap. Not inlined into
+// the kernels: only near singularities.
+[[gnu::noinline]] void clamped_inverse(const Matrix6& inverse_inertia, double min_eigenvalue, Matrix6& inertia) {
   const Eigen::SelfAdjointEigenSolver<Matrix6> eigen(inverse_inertia);
   Vector6 reciprocal;
   for (int i = 0; i < 6; ++i) reciprocal(i) = 1.0 / std::max(eigen.eigenvalues()(i), min_eigenvalue);
@@ -351,7 +353,7 @@ bool factor_and_half_solve_in_lockstep(const ArmTerms& arm_A, const ArmTerms& ar
 }
 
 template <int NA, int NB>
-void operational_space(const RelativeModel& model, const ArmTerms& arm_A, const ArmTerms& arm_B,
+RELDYN_KERNEL void operational_space(const RelativeModel& model, const ArmTerms& arm_A, const ArmTerms& arm_B,
                        const OperationalSpaceOptions& options, RelativeData& data) {
   constexpr int N = sum_of(NA, NB);
   const int nA = model.dof_A();
@@ -415,7 +417,8 @@ void compute_operational_space(const RelativeModel& model, const ArmTerms& arm_A
   });
 }
 
-void paper_relative_inertia(const RelativeModel& model, const ArmTerms& arm_A,
+// Not inlined into the operational-space kernel: the SVDs are not the 1 kHz path.
+[[gnu::noinline]] void paper_relative_inertia(const RelativeModel& model, const ArmTerms& arm_A,
                             const ArmTerms& arm_B, RelativeJacobian jacobian, Matrix6& inertia) {
   check_arm_sizes(model, arm_A, arm_B);
   const Vector3 p_rel = arm_A.tip.rotation.transpose() *
@@ -446,7 +449,7 @@ void null_space_projector(const RelativeData& data, Eigen::Ref<MatrixX> projecto
 namespace {
 
 template <int NA, int NB>
-void wrench_torque(const ArmTerms& arm_A, const ArmTerms& arm_B, RelativeData& data, const Vector6& wrench,
+RELDYN_KERNEL void wrench_torque(const ArmTerms& arm_A, const ArmTerms& arm_B, RelativeData& data, const Vector6& wrench,
                    const Eigen::Ref<const VectorX>& tau0_all, Eigen::Ref<VectorX> tau_all) {
   constexpr int N = sum_of(NA, NB);
   const int nA = arm_A.dof();

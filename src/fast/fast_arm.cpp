@@ -7,6 +7,7 @@
 #include <Eigen/Geometry>
 
 #include "reldyn/core/error.hpp"
+#include "reldyn/core/kernel_clones.hpp"
 #include "reldyn/urdf/arm_description.hpp"
 #include "reldyn/core/two_lanes.hpp"
 
@@ -261,9 +262,10 @@ class Recursion {
     for (int k = 0; k < kLanes; ++k) dst(*out[k]) = value.unaryExpr([k](const T& x) { return lane(x, k); });
   }
 
-  // Pose, velocity and acceleration at q̈ = 0 of every body, then the tip terms. Flattened: with
-  // TwoLanes, GCC's inliner otherwise leaves some of Eigen's 3x3 products as calls.
-  [[gnu::flatten]] void forward_pass(const std::array<ArmInput, kLanes>& in, const std::array<ArmTerms*, kLanes>& out) {
+  // Pose, velocity and acceleration at q̈ = 0 of every body, then the tip terms. A kernel
+  // (kernel_clones.hpp); flattened also because with TwoLanes GCC's inliner otherwise leaves some
+  // of Eigen's 3x3 products as calls.
+  RELDYN_KERNEL void forward_pass(const std::array<ArmInput, kLanes>& in, const std::array<ArmTerms*, kLanes>& out) {
     // The base: at rest, unrotated. Each body reads its parent's state in place (a local copy of
     // the parent's rotation per body cost a store-forwarding stall per joint).
     BodyState<T> base;
@@ -341,7 +343,7 @@ class Recursion {
   // arms the columns of A go to a buffer of T first and to the outputs in one sweep at the end:
   // with the stores into both arms' matrices inside the loop, the paired control cycle was no
   // faster than two single runs (docs/performance.md).
-  [[gnu::flatten]] void backward_pass(const std::array<const Vector3*, kLanes>& gravity_in, const std::array<ArmTerms*, kLanes>& out) {
+  RELDYN_KERNEL void backward_pass(const std::array<const Vector3*, kLanes>& gravity_in, const std::array<ArmTerms*, kLanes>& out) {
     Vec3<T> gravity;
     for (int r = 0; r < 3; ++r) {
       for (int k = 0; k < kLanes; ++k) set_lane(gravity(r), k, (*gravity_in[k])(r));

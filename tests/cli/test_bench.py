@@ -31,12 +31,14 @@ def test_json_report():
     assert out["method"] == {"warmup": 20, "batches": 3, "batch_size": 10, "states": 4}
     if platform.machine() == "x86_64":
         assert "SSE2" in out["instruction_sets"].split(", ")
+    assert out["kernel_clone"] in ("x86-64-v3", "x86-64", "none")
 
 
 def test_text_report_names_the_instruction_sets():
     r = bench(*SHORT)
     assert r.returncode == 0, r.stderr
     assert "core built for " in r.stdout.splitlines()[0]
+    assert "kernel clone " in r.stdout.splitlines()[0]
 
 
 def test_bad_input():

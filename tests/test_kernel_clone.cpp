@@ -1,0 +1,28 @@
+// Which clone of the control cycle's kernels runs (include/reldyn/core/kernel_clones.hpp). ctest
+// runs this natively and again under qemu's emulation of a CPU without x86-64-v3, with
+// RELDYN_EXPECTED_KERNEL_CLONE=x86-64: the runs of the kernels' tests under the same emulation
+// then test the baseline clone, not the one this machine would pick.
+#include <gtest/gtest.h>
+
+#include <cstdlib>
+#include <string>
+
+#include "reldyn/core/build_info.hpp"
+#include "reldyn/core/kernel_clones.hpp"
+
+namespace reldyn {
+namespace {
+
+TEST(KernelClone, IsTheOneExpected) {
+  const std::string clone = kernel_clone();
+  if (!RELDYN_KERNEL_CLONES) {  // this build's flags: the libraries' kernels have no clones either
+    EXPECT_EQ(clone, "none");
+  } else if (const char* expected = std::getenv("RELDYN_EXPECTED_KERNEL_CLONE")) {
+    EXPECT_EQ(clone, expected);
+  } else {
+    EXPECT_TRUE(clone == "x86-64-v3" || clone == "x86-64") << clone;
+  }
+}
+
+}  // namespace
+}  // namespace reldyn
