@@ -1,6 +1,7 @@
 #include "reldyn/fast/fast_arm.hpp"
 
 #include <array>
+#include <type_traits>
 #include <cmath>
 #include <vector>
 
@@ -218,7 +219,7 @@ class Recursion {
     if constexpr (MaxDof == Eigen::Dynamic) {
       joints_.resize(chains[0]->joints.size());
       states_.resize(chains[0]->joints.size());
-      if constexpr (kLanes > 1) inertia_.resize(dof_, dof_);  // one arm writes A directly
+      if constexpr (kLanes > 1) inertia_.resize(dof_, dof_);
     }
     // Lane k of every constant is arm k's value.
     const auto zip = [&chains](auto member) {
@@ -389,12 +390,12 @@ class Recursion {
         }
       }
     }
-    if constexpr (kLanes == 1) return;
-    // Each arm's A in one sweep (the upper triangle, mirrored).
-    for (int k = 0; k < kLanes; ++k) {
-      MatrixX& A = out[k]->inertia;
-      for (int i = 0; i < dof_; ++i) {
-        for (int j = 0; j <= i; ++j) A(j, i) = A(i, j) = lane(inertia_(j, i), k);
+    if constexpr (kLanes > 1) {  // each arm's A in one sweep (the upper triangle, mirrored)
+      for (int k = 0; k < kLanes; ++k) {
+        MatrixX& A = out[k]->inertia;
+        for (int i = 0; i < dof_; ++i) {
+          for (int j = 0; j <= i; ++j) A(j, i) = A(i, j) = lane(inertia_(j, i), k);
+        }
       }
     }
   }
@@ -404,7 +405,9 @@ class Recursion {
   Vec3<T> tip_position_;
   Storage<MaxDof, Joint<T>> joints_;
   Storage<MaxDof, BodyState<T>> states_;
-  Eigen::Matrix<T, MaxDof, MaxDof> inertia_;  // upper triangle of A for two arms (lanes: arms)
+  // Upper triangle of A for two arms (lanes: arms); one arm writes A directly and holds none.
+  struct NoBuffer {};
+  std::conditional_t<(kLanes > 1), Eigen::Matrix<T, MaxDof, MaxDof>, NoBuffer> inertia_;
 };
 
 template <int MaxDof>

@@ -84,31 +84,29 @@ inline TwoLanes square_root(const TwoLanes& x) {
 /// Taylor series, cut where the next term is below 10⁻¹⁷ on |r| ≤ π/4; k mod 4 picks which of them,
 /// and which sign, is sin x and cos x. A lane beyond |x| = 10⁵ (or infinite, or NaN) goes to libm.
 inline void sin_cos(const TwoLanes& x, TwoLanes& s, TwoLanes& c) {
-  using Pair = TwoLanes::Pair;
   using Bits = long long __attribute__((vector_size(16)));
-  const auto both = [](double v) { return Pair{v, v}; };
   // Adding 1.5 · 2⁵² rounds to an integer, which then sits in the low bits of the sum.
-  const Pair shifter = both(0x1.8p52);
-  const Pair shifted = x.lane * both(0x1.45f306dc9c883p-1) + shifter;  // x · 2/π + 1.5 · 2⁵²
-  const Pair k = shifted - shifter;
-  const Pair r = ((x.lane - k * both(0x1.921fb544p+0)) - k * both(0x1.0b4611a6p-34)) - k * both(0x1.3198a2e037073p-69);
-  const Pair z = r * r;
+  const TwoLanes shifter = 0x1.8p52;
+  const TwoLanes shifted = x * 0x1.45f306dc9c883p-1 + shifter;  // x · 2/π + 1.5 · 2⁵²
+  const TwoLanes k = shifted - shifter;
+  const TwoLanes r = ((x - k * 0x1.921fb544p+0) - k * 0x1.0b4611a6p-34) - k * 0x1.3198a2e037073p-69;
+  const TwoLanes z = r * r;
   // sin r = r − r³/3! + … − r¹⁷/17!,  cos r = 1 − r²/2! + … + r¹⁶/16!
-  Pair sin_r = both(1.0 / 355687428096000.0);
+  TwoLanes sin_r = 1.0 / 355687428096000.0;
   for (const double a : {-1.0 / 1307674368000.0, 1.0 / 6227020800.0, -1.0 / 39916800.0, 1.0 / 362880.0,
                          -1.0 / 5040.0, 1.0 / 120.0, -1.0 / 6.0})
-    sin_r = sin_r * z + both(a);
+    sin_r = sin_r * z + a;
   sin_r = r + r * z * sin_r;
-  Pair cos_r = both(1.0 / 20922789888000.0);
+  TwoLanes cos_r = 1.0 / 20922789888000.0;
   for (const double a : {-1.0 / 87178291200.0, 1.0 / 479001600.0, -1.0 / 3628800.0, 1.0 / 40320.0,
                          -1.0 / 720.0, 1.0 / 24.0})
-    cos_r = cos_r * z + both(a);
-  cos_r = both(1.0) - both(0.5) * z + z * z * cos_r;
+    cos_r = cos_r * z + a;
+  cos_r = TwoLanes(1.0) - TwoLanes(0.5) * z + z * z * cos_r;
   // k mod 4 = 0, 1, 2, 3: (sin x, cos x) = (sin r, cos r), (cos r, −sin r), (−sin r, −cos r), (−cos r, sin r).
-  const Bits quadrant = __builtin_bit_cast(Bits, shifted) & 3;
+  const Bits quadrant = __builtin_bit_cast(Bits, shifted.lane) & 3;
   const Bits odd = (quadrant & 1) != 0;
-  const Pair sin_x = odd ? cos_r : sin_r;
-  const Pair cos_x = odd ? sin_r : cos_r;
+  const TwoLanes::Pair sin_x = odd ? cos_r.lane : sin_r.lane;
+  const TwoLanes::Pair cos_x = odd ? sin_r.lane : cos_r.lane;
   s.lane = (quadrant & 2) != 0 ? -sin_x : sin_x;
   c.lane = ((quadrant + 1) & 2) != 0 ? -cos_x : cos_x;
   for (int lane = 0; lane < 2; ++lane) {
