@@ -4,6 +4,9 @@
 
 #include <Eigen/Eigenvalues>
 #include <Eigen/Geometry>
+#include <Eigen/LU>
+#include <iostream>
+#include <limits>
 
 #include "reldyn/core/error.hpp"
 #include "reldyn/kdl/kdl_arm.hpp"
@@ -140,6 +143,53 @@ TEST_F(RelativeDynamics, PaperInertiaDiffersFromExact) {
     paper_relative_inertia(dual_.model(), d.arm_A, d.arm_B, RelativeJacobian::relative, paper);
     const Eigen::EigenSolver<Matrix6> ratio(exact.llt().solve(paper));
     EXPECT_GT(ratio.eigenvalues().real().maxCoeff(), 1.5);
+  }
+}
+
+// Λ by 3x3 blocks (angular block first) is the inverse of J A_T⁻¹ Jᵀ to its rounding: against an
+// extended-precision inverse formed here from the arm terms, exactly symmetric, and the
+// condition number it reports is ‖Λ⁻¹‖₁ ‖Λ‖₁ of that inverse.
+TEST_F(RelativeDynamics, InertiaIsTheInverseOfTheInverseInertia) {
+  using Real = long double;
+  using MatR = Eigen::Matrix<Real, Eigen::Dynamic, Eigen::Dynamic>;
+  double worst = 0.0;
+  for (int trial = 0; trial < 50; ++trial) {
+    const DualArmData d = compute(random_q(), VectorX::Zero(dual_.dof()));
+    const int nA = dual_.arm_A().dof(), nB = dual_.arm_B().dof();
+    MatR A_T = MatR::Zero(nA + nB, nA + nB);
+    A_T.topLeftCorner(nA, nA) = d.arm_A.inertia.cast<Real>();
+    A_T.bottomRightCorner(nB, nB) = d.arm_B.inertia.cast<Real>();
+    const MatR J = d.relative.op.jacobian.cast<Real>();
+    const MatR inverse_inertia = J * A_T.inverse() * J.transpose();
+    const MatR reference = inverse_inertia.inverse();
+    const Matrix6& inertia = d.relative.op.inertia;
+    EXPECT_EQ(inertia, inertia.transpose());
+    const double deviation =
+        static_cast<double>((inertia.cast<Real>() - reference).norm() / reference.norm());
+    const double condition = static_cast<double>(inverse_inertia.cwiseAbs().colwise().sum().maxCoeff() *
+                                                 reference.cwiseAbs().colwise().sum().maxCoeff());
+    EXPECT_LT(deviation, 1e-16 * condition) << "trial " << trial;
+    EXPECT_NEAR(d.relative.op.condition_number, condition, 1e-9 * condition);
+    worst = std::max(worst, deviation);
+  }
+  std::cout << "Λ against the extended-precision inverse: max relative deviation " << worst << "\n";
+}
+
+TEST(CoreTypes, AllFiniteFindsInfinityAndNaNAnywhere) {
+  Matrix6X m = Matrix6X::Constant(6, 7, -2.5);
+  EXPECT_TRUE(all_finite(m));
+  EXPECT_TRUE(all_finite(VectorX()));
+  EXPECT_TRUE(all_finite(Vector3(0.0, -0.0, 1e308)));
+  for (const double bad : {std::numeric_limits<double>::infinity(), -std::numeric_limits<double>::infinity(),
+                           std::numeric_limits<double>::quiet_NaN()}) {
+    for (Eigen::Index r = 0; r < m.rows(); ++r) {
+      for (Eigen::Index c = 0; c < m.cols(); ++c) {
+        Matrix6X with_bad = m;
+        with_bad(r, c) = bad;
+        EXPECT_FALSE(all_finite(with_bad)) << r << ", " << c;
+        EXPECT_FALSE(all_finite(with_bad.col(c))) << r << ", " << c;
+      }
+    }
   }
 }
 

@@ -20,7 +20,7 @@ void Message::format(const char* format, va_list args) { std::vsnprintf(text.dat
 
 namespace {
 
-bool unit(const Vector3& v) { return v.allFinite() && std::abs(v.norm() - 1.0) < 1e-6; }
+bool unit(const Vector3& v) { return all_finite(v) && std::abs(v.norm() - 1.0) < 1e-6; }
 
 // The spot's position along the chain, and how far it lies from the marked face's centre line.
 void locate(const ChainFixture& c, const Vector3& spot, double& along, double& offset) {
@@ -31,7 +31,7 @@ void locate(const ChainFixture& c, const Vector3& spot, double& along, double& o
 }  // namespace
 
 void check_fixture(const ChainFixture& c) {
-  if (!c.gripped_end.allFinite()) throw Error("chain fixture: gripped_end must be finite");
+  if (!all_finite(c.gripped_end)) throw Error("chain fixture: gripped_end must be finite");
   if (!unit(c.axis) || !unit(c.up)) throw Error("chain fixture: axis and up must be unit vectors");
   if (std::abs(c.axis.dot(c.up)) > 1e-6) throw Error("chain fixture: up must be perpendicular to the axis");
   if (!(c.length > 0.0 && c.half_width > 0.0 && c.max_spot_offset > 0.0 && c.lift >= 0.0) || !std::isfinite(c.length + c.lift))

@@ -178,7 +178,7 @@ SettingValue checked(const ControllerSetting& s, SettingValue value, int dof) {
     case SettingType::pose: {
       if (!std::holds_alternative<Pose>(value)) bad("must be a pose");
       const Pose& p = std::get<Pose>(value);
-      if (!p.position.allFinite() || (p.rotation.transpose() * p.rotation - Matrix3::Identity()).norm() > 1e-6) {
+      if (!all_finite(p.position) || (p.rotation.transpose() * p.rotation - Matrix3::Identity()).norm() > 1e-6) {
         bad("must be a finite rigid transform");
       }
       return value;

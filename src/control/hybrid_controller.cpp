@@ -99,15 +99,18 @@ namespace {
 void send(const HybridControllerConfig& c, const ArmTerms& arm_A, const ArmTerms& arm_B, HybridControllerData& data) {
   const int nA = arm_A.dof();
   const int n = nA + arm_B.dof();
-  data.saturated = false;
-  data.max_torque_ratio = 0.0;
+  const bool limited = c.torque_limit.size() == n;
+  bool saturated = false;
+  double max_ratio = 0.0;  // in registers: a member here is stored and reloaded every joint
   for (int i = 0; i < n; ++i) {
     const double t = data.tau_requested(i);
-    const double lim = c.torque_limit.size() == n ? c.torque_limit(i) : INFINITY;
-    data.max_torque_ratio = std::max(data.max_torque_ratio, std::abs(t) / lim);
-    data.saturated = data.saturated || std::abs(t) > lim;
+    const double lim = limited ? c.torque_limit(i) : INFINITY;
+    max_ratio = std::max(max_ratio, std::abs(t) / lim);
+    saturated = saturated || std::abs(t) > lim;
     data.tau(i) = std::clamp(t, -lim, lim);
   }
+  data.saturated = saturated;
+  data.max_torque_ratio = max_ratio;
   if (!c.send_gravity) {
     data.tau.head(nA) -= arm_A.gravity;
     data.tau.tail(n - nA) -= arm_B.gravity;
@@ -122,11 +125,11 @@ void hold_torque(const HybridControllerConfig& c, const ArmTerms& arm_A, const A
   ++data.faults;
   data.tau_requested.head(nA) = arm_A.gravity;
   data.tau_requested.tail(arm_B.dof()) = arm_B.gravity;
-  if (!data.tau_requested.allFinite()) data.tau_requested.setZero();
+  if (!all_finite(data.tau_requested)) data.tau_requested.setZero();
   send(c, arm_A, arm_B, data);
   data.saturated = false;
   data.max_torque_ratio = 0.0;
-  if (!data.tau.allFinite()) data.tau.setZero();
+  if (!all_finite(data.tau)) data.tau.setZero();
 }
 
 // Friction compensation from the configured joint friction model (a smooth Coulomb term).
@@ -221,7 +224,7 @@ Vector6 relative_wrench_from_reading(const FtReading& ft, const Pose& sensor_in_
 void process_ft_reading(const HybridControllerConfig& c, const Matrix3& sensor_in_B_base, const Vector3& gravity_B,
                         const FtReading& raw, FtProcessingState& state, FtReading& out) {
   out = raw;
-  if (!raw.force.allFinite() || !raw.torque.allFinite()) return;
+  if (!all_finite(raw.force) || !all_finite(raw.torque)) return;
   // The tool's weight in {s}, about the origin of {s}.
   const Vector3 weight = sensor_in_B_base.transpose() * (c.tool_mass * gravity_B);
   out.force -= weight;
@@ -258,7 +261,7 @@ RELDYN_KERNEL void hybrid_control_step(const HybridControllerModel& model, const
   const int nA = rm.dof_A();
   if (q.size() != n || dq.size() != n) throw Error("controller step: q/dq have the wrong size");
   data.fault = nullptr;
-  if (!q.allFinite() || !dq.allFinite()) {
+  if (!all_finite(q) || !all_finite(dq)) {
     hold_torque(c, arm_A, arm_B, "joint state not finite: holding gravity torques", data);
     return;
   }
@@ -277,7 +280,7 @@ RELDYN_KERNEL void hybrid_control_step(const HybridControllerModel& model, const
 
   // Force PI (eq. 25) with anti-windup: per task axis, |K_iF ∫| <= integral_limit, and the
   // integral is frozen while the torques saturate.
-  const bool ft_finite = ft.force.allFinite() && ft.torque.allFinite();
+  const bool ft_finite = all_finite(ft.force) && all_finite(ft.torque);
   if (ft_finite) {
     data.last_ft = ft;
   } else {
@@ -338,7 +341,7 @@ RELDYN_KERNEL void hybrid_control_step(const HybridControllerModel& model, const
 
   add_friction(c, dq, data);
 
-  if (!data.tau_requested.allFinite()) {
+  if (!all_finite(data.tau_requested)) {
     hold_torque(c, arm_A, arm_B, "torque not finite: holding gravity torques", data);
     return;
   }
@@ -399,7 +402,7 @@ const VectorX& HybridController::step(const HybridControllerModel& law, const Ei
   if (q.size() != nA + nB || dq.size() != nA + nB) throw Error("controller step: q/dq have the wrong size");
   if (law.relative().dof_A() != nA || law.relative().dof_B() != nB) throw Error("controller step: the law is for another dual arm");
   // A non-finite encoder reading keeps the last finite terms (the law then holds gravity).
-  if (q.allFinite() && dq.allFinite()) {
+  if (all_finite(q) && all_finite(dq)) {
     dual_arm_.compute_arm_terms(q, dq, terms_A_, terms_B_);
     if (has_payload_) attach_tip_load(payload_, dual_arm_.arm_A().gravity(), dq.head(nA), terms_A_);
     for (int arm = 0; arm < 2; ++arm) {

@@ -13,7 +13,7 @@ namespace {
 
 constexpr double kPeakRate = 1.875;  // max of ds/dx
 
-bool finite(const Pose& p) { return p.rotation.allFinite() && p.position.allFinite(); }
+bool finite(const Pose& p) { return all_finite(p.rotation) && all_finite(p.position); }
 
 }  // namespace
 

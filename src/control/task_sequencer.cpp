@@ -70,7 +70,7 @@ HybridControllerConfig free_motion_config(const HybridControllerConfig& contact)
 
 void check_sequence_config(const SequenceConfig& c) {
   check_fixture(c.chain);
-  if (!c.task_wrench.allFinite() || c.task_wrench.head<3>().norm() < 1e-9)
+  if (!all_finite(c.task_wrench) || c.task_wrench.head<3>().norm() < 1e-9)
     throw Error("task sequence: the task wrench needs a force (it gives the pressing direction)");
   if (!c.free_motion.absolute_task) throw Error("task sequence: the free-motion law needs the absolute task (it moves arm A)");
   if (c.confirm_frames < 1) throw Error("task sequence: confirm_frames must be >= 1");
@@ -151,7 +151,7 @@ const VectorX& TaskSequencer::step(double t, const Eigen::Ref<const VectorX>& q,
                                    const ReferenceMotion* reference) {
   now_ = t;
   // A non-finite state changes nothing here; the controller then holds gravity.
-  if (q.allFinite() && dq.allFinite()) {
+  if (all_finite(q) && all_finite(dq)) {
     q_ = q;
     arms_.compute_kinematics(q, dq, kinematics_);
     const RelativeData& rel = kinematics_.relative;

@@ -18,7 +18,7 @@ void ArmTerms::resize(int dof) {
 }
 
 void check_tip_load(const TipLoad& load) {
-  if (!(load.mass >= 0.0) || !std::isfinite(load.mass) || !load.com.allFinite() || !load.inertia.allFinite()) {
+  if (!(load.mass >= 0.0) || !std::isfinite(load.mass) || !all_finite(load.com) || !all_finite(load.inertia)) {
     throw Error("tip load: mass must be finite and >= 0, COM and inertia finite");
   }
 }
@@ -68,7 +68,7 @@ void check_vector(const char* name, const Eigen::Ref<const VectorX>& v, const Ar
         << info.tip_link << "' has " << dof << " joints";
     throw Error(msg.str());
   }
-  if (v.allFinite()) return;  // the per-cycle path; the loop below only names the entry
+  if (all_finite(v)) return;  // the per-cycle path; the loop below only names the entry
   for (Eigen::Index i = 0; i < v.size(); ++i) {
     if (!std::isfinite(v[i])) {
       std::ostringstream msg;

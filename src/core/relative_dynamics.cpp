@@ -54,14 +54,16 @@ using fixed_size::ConstMap;
 using fixed_size::MutableMap;
 using fixed_size::sum_of;
 
-// In-place Cholesky A = L Lᵀ on the lower triangle; false unless A is positive definite (in
-// every lane, for TwoLanes). Scalar loops: for these sizes they beat Eigen's LLT (blocked,
-// dynamic-size inner products). The column below the diagonal is scaled by one reciprocal: a
-// division per entry kept the divider busy on the critical path (sqrt → divisions → next column).
-template <typename M>
-bool cholesky_in_place(Eigen::MatrixBase<M> const& a_) {
+// In-place Cholesky A = L Lᵀ on the lower triangle, with 1 / diag(L) in `reciprocal`; false
+// unless A is positive definite (in every lane, for TwoLanes). Scalar loops: for these sizes they
+// beat Eigen's LLT (blocked, dynamic-size inner products). The column below the diagonal is
+// scaled by one reciprocal: a division per entry kept the divider busy on the critical path
+// (sqrt → divisions → next column). The substitutions below reuse the same reciprocals.
+template <typename M, typename V>
+bool cholesky_in_place(Eigen::MatrixBase<M> const& a_, Eigen::MatrixBase<V> const& reciprocal_) {
   using Scalar = typename M::Scalar;
   auto& a = const_cast<Eigen::MatrixBase<M>&>(a_);
+  auto& reciprocal_diagonal = const_cast<Eigen::MatrixBase<V>&>(reciprocal_);
   const Eigen::Index n = a.rows();
   for (Eigen::Index j = 0; j < n; ++j) {
     Scalar d = a(j, j);
@@ -69,6 +71,7 @@ bool cholesky_in_place(Eigen::MatrixBase<M> const& a_) {
     if (!positive(d)) return false;
     a(j, j) = square_root(d);
     const Scalar reciprocal = Scalar(1.0) / a(j, j);
+    reciprocal_diagonal(j) = reciprocal;
     for (Eigen::Index i = j + 1; i < n; ++i) {
       Scalar s = a(i, j);
       for (Eigen::Index k = 0; k < j; ++k) s -= a(i, k) * a(j, k);
@@ -78,33 +81,34 @@ bool cholesky_in_place(Eigen::MatrixBase<M> const& a_) {
   return true;
 }
 
-// X ← L⁻¹ X for the lower triangle L.
-template <typename ML, typename MX>
-void forward_substitute(const Eigen::MatrixBase<ML>& L, Eigen::MatrixBase<MX> const& x_) {
+// X ← L⁻¹ X for the lower triangle L, r = 1 / diag(L).
+template <typename ML, typename VR, typename MX>
+void forward_substitute(const Eigen::MatrixBase<ML>& L, const Eigen::MatrixBase<VR>& r, Eigen::MatrixBase<MX> const& x_) {
   auto& x = const_cast<Eigen::MatrixBase<MX>&>(x_);
   for (Eigen::Index i = 0; i < L.rows(); ++i) {
     for (Eigen::Index k = 0; k < i; ++k) x.row(i) -= L(i, k) * x.row(k);
-    x.row(i) *= 1.0 / L(i, i);  // the reciprocal does not depend on x: off the critical path
+    x.row(i) *= r(i);
   }
 }
 
 // X ← X L⁻ᵀ for the lower triangle L, column by column (X Lᵀ = B; columns are contiguous).
-template <typename ML, typename MX>
-void forward_substitute_columns(const Eigen::MatrixBase<ML>& L, Eigen::MatrixBase<MX> const& x_) {
+template <typename ML, typename VR, typename MX>
+void forward_substitute_columns(const Eigen::MatrixBase<ML>& L, const Eigen::MatrixBase<VR>& r,
+                                Eigen::MatrixBase<MX> const& x_) {
   auto& x = const_cast<Eigen::MatrixBase<MX>&>(x_);
   for (Eigen::Index i = 0; i < L.rows(); ++i) {
     for (Eigen::Index k = 0; k < i; ++k) x.col(i) -= L(i, k) * x.col(k);
-    x.col(i) *= typename ML::Scalar(1.0) / L(i, i);
+    x.col(i) *= r(i);
   }
 }
 
 // X ← L⁻ᵀ X for the lower triangle L.
-template <typename ML, typename MX>
-void back_substitute(const Eigen::MatrixBase<ML>& L, Eigen::MatrixBase<MX> const& x_) {
+template <typename ML, typename VR, typename MX>
+void back_substitute(const Eigen::MatrixBase<ML>& L, const Eigen::MatrixBase<VR>& r, Eigen::MatrixBase<MX> const& x_) {
   auto& x = const_cast<Eigen::MatrixBase<MX>&>(x_);
   for (Eigen::Index i = L.rows() - 1; i >= 0; --i) {
     for (Eigen::Index k = i + 1; k < L.rows(); ++k) x.row(i) -= L(k, i) * x.row(k);
-    x.row(i) *= 1.0 / L(i, i);
+    x.row(i) *= r(i);
   }
 }
 
@@ -131,6 +135,8 @@ RelativeData::RelativeData(const RelativeModel& model)
       jdot_qdot_identity_wrench(Vector6::Zero()),
       cholesky_A(MatrixX::Zero(model.dof_A(), model.dof_A())),
       cholesky_B(MatrixX::Zero(model.dof_B(), model.dof_B())),
+      cholesky_reciprocal_A(VectorX::Zero(model.dof_A())),
+      cholesky_reciprocal_B(VectorX::Zero(model.dof_B())),
       half_solved_j_A(Matrix6X::Zero(6, model.dof_A())),
       half_solved_j_B(Matrix6X::Zero(6, model.dof_B())),
       joint_scratch(VectorX::Zero(model.dof())) {
@@ -249,12 +255,52 @@ Matrix6 arm_B_map(const RelativeModel& model, const ArmTerms& arm_A) {
   return d;
 }
 
-// Λ = M⁻¹ from the Cholesky factor of M (lower triangle of `factor`): Λ = L⁻ᵀ L⁻¹ = U Uᵀ with
-// U = L⁻ᵀ, solved column by column.
-void inverse_from_cholesky(const Matrix6& factor, Matrix6& inverse) {
-  Matrix6 U = Matrix6::Identity();
-  forward_substitute_columns(factor, U);
-  inverse.noalias() = U * U.transpose();
+// The inverse of a symmetric 3x3 matrix from its cofactors; false unless it is positive
+// definite (Sylvester: its leading minors a₀₀, a₀₀a₁₁ − a₀₁² and det are positive).
+bool invert_positive_3x3(const Matrix3& a, Matrix3& inverse) {
+  const double c00 = a(1, 1) * a(2, 2) - a(1, 2) * a(1, 2);
+  const double c01 = a(0, 2) * a(1, 2) - a(0, 1) * a(2, 2);
+  const double c02 = a(0, 1) * a(1, 2) - a(0, 2) * a(1, 1);
+  const double minor_2 = a(0, 0) * a(1, 1) - a(0, 1) * a(0, 1);
+  const double det = a(0, 0) * c00 + a(0, 1) * c01 + a(0, 2) * c02;
+  if (!(a(0, 0) > 0.0 && minor_2 > 0.0 && det > 0.0)) return false;
+  const double r = 1.0 / det;
+  inverse(0, 0) = c00 * r;
+  inverse(1, 1) = (a(0, 0) * a(2, 2) - a(0, 2) * a(0, 2)) * r;
+  inverse(2, 2) = minor_2 * r;
+  inverse(0, 1) = inverse(1, 0) = c01 * r;
+  inverse(0, 2) = inverse(2, 0) = c02 * r;
+  inverse(1, 2) = inverse(2, 1) = (a(0, 1) * a(0, 2) - a(0, 0) * a(1, 2)) * r;
+  return true;
+}
+
+// Λ = M⁻¹ for a symmetric M = [P Q; Qᵀ R] (linear rows P, angular rows R) by its 3x3 blocks;
+// false unless M is positive definite (R and the Schur complement S = P − Q R⁻¹ Qᵀ both are).
+// With W = R⁻¹ Qᵀ: M⁻¹ = [S⁻¹, −S⁻¹ Wᵀ; −W S⁻¹, R⁻¹ + W S⁻¹ Wᵀ]. Two divisions and no square
+// root, where a 6x6 Cholesky factorisation and inverse is a chain of six square roots and twelve
+// divisions (2.5 times as long here). The angular block goes first: on the LWR's bench states it
+// is the well-conditioned one (condition 8–24, the linear one 130–2900), so W is accurate and the
+// torques stay as close to the reference as with Cholesky (docs/performance.md).
+bool invert_positive_6x6(const Matrix6& m, Matrix6& inverse) {
+  Matrix3 R_inverse, S_inverse;
+  if (!invert_positive_3x3(m.bottomRightCorner<3, 3>(), R_inverse)) return false;
+  Matrix3 W;
+  W.noalias() = R_inverse * m.bottomLeftCorner<3, 3>();
+  Matrix3 S = m.topLeftCorner<3, 3>();
+  S.noalias() -= m.topRightCorner<3, 3>() * W;
+  if (!invert_positive_3x3(S, S_inverse)) return false;
+  Matrix3 W_S_inverse;
+  W_S_inverse.noalias() = W * S_inverse;
+  Matrix3 bottom_right = R_inverse;
+  bottom_right.noalias() += W_S_inverse * W.transpose();
+  for (int i = 0; i < 3; ++i) {  // exactly symmetric, as Λ is
+    for (int j = 0; j < i; ++j) bottom_right(j, i) = bottom_right(i, j);
+  }
+  inverse.topLeftCorner<3, 3>() = S_inverse;
+  inverse.topRightCorner<3, 3>() = -W_S_inverse.transpose();
+  inverse.bottomLeftCorner<3, 3>() = -W_S_inverse;
+  inverse.bottomRightCorner<3, 3>() = bottom_right;
+  return true;
 }
 
 // Λ = V diag(1 / max(σ, σ_min)) Vᵀ for Λ⁻¹ = V diag(σ) Vᵀ. Fixed size: no heap. Not inlined into
@@ -273,13 +319,11 @@ void exact_inertia(const Matrix6& inverse_inertia, const OperationalSpaceOptions
   if (options.singularity != SingularityHandling::none && !(std::isfinite(min_eigenvalue) && min_eigenvalue > 0.0)) {
     throw Error("OperationalSpaceOptions::min_eigenvalue must be finite and > 0, got " + std::to_string(min_eigenvalue));
   }
-  Matrix6 factor = inverse_inertia;
-  const bool positive_definite = cholesky_in_place(factor);
+  const bool positive_definite = invert_positive_6x6(inverse_inertia, op.inertia);
   const double inverse_norm = norm_1(inverse_inertia);
   double inertia_norm = 0.0;
   op.condition_number = kMaxConditionNumber;
   if (positive_definite) {
-    inverse_from_cholesky(factor, op.inertia);
     inertia_norm = norm_1(op.inertia);
     op.condition_number = std::min(inverse_norm * inertia_norm, kMaxConditionNumber);
   }
@@ -297,37 +341,36 @@ void exact_inertia(const Matrix6& inverse_inertia, const OperationalSpaceOptions
         op.regularised = true;
       }
       break;
-    case SingularityHandling::damped:
-      factor = inverse_inertia;
-      factor.diagonal().array() += min_eigenvalue;
-      if (!cholesky_in_place(factor)) {  // only if Λ⁻¹ is indefinite beyond σ_min (not a PSD sum)
-        clamped_inverse(inverse_inertia, min_eigenvalue, op.inertia);
-      } else {
-        inverse_from_cholesky(factor, op.inertia);
-      }
+    case SingularityHandling::damped: {
+      Matrix6 damped = inverse_inertia;
+      damped.diagonal().array() += min_eigenvalue;
+      // Indefinite only if Λ⁻¹ is indefinite beyond σ_min (not a PSD sum).
+      if (!invert_positive_6x6(damped, op.inertia)) clamped_inverse(inverse_inertia, min_eigenvalue, op.inertia);
       op.regularised = true;
       break;
+    }
   }
 }
 
-// L_i of A_i = L_i L_iᵀ for one arm.
+// L_i of A_i = L_i L_iᵀ for one arm, and 1 / diag(L_i).
 template <int Ni>
-void factor_arm(const ArmTerms& arm, const char* name, MatrixX& cholesky) {
+void factor_arm(const ArmTerms& arm, const char* name, MatrixX& cholesky, VectorX& reciprocal) {
   const int n = arm.dof();
   MutableMap<Ni, Ni> L(cholesky.data(), n, n);
   L = ConstMap<Ni, Ni>(arm.inertia.data(), n, n);
-  if (!cholesky_in_place(L)) {
+  if (!cholesky_in_place(L, MutableMap<Ni, 1>(reciprocal.data(), n))) {
     throw Error(std::string("joint inertia of arm ") + name + " is not positive definite");
   }
 }
 
 // Z_i = J_i L_i⁻ᵀ for one arm's block J_i of the task Jacobian.
 template <int Ni, typename JBlock>
-void half_solve(const MatrixX& cholesky, const Eigen::MatrixBase<JBlock>& J_i, Matrix6X& half_solved_j) {
+void half_solve(const MatrixX& cholesky, const VectorX& reciprocal, const Eigen::MatrixBase<JBlock>& J_i,
+                Matrix6X& half_solved_j) {
   const int n = static_cast<int>(cholesky.rows());
   MutableMap<6, Ni> Z(half_solved_j.data(), 6, n);
   Z = J_i;
-  forward_substitute_columns(ConstMap<Ni, Ni>(cholesky.data(), n, n), Z);
+  forward_substitute_columns(ConstMap<Ni, Ni>(cholesky.data(), n, n), ConstMap<Ni, 1>(reciprocal.data(), n), Z);
 }
 
 // factor_arm and half_solve for both arms at once, lane 0 arm A and lane 1 arm B (two_lanes.hpp):
@@ -340,13 +383,16 @@ bool factor_and_half_solve_in_lockstep(const ArmTerms& arm_A, const ArmTerms& ar
   const ConstMap<N, N> A_A(arm_A.inertia.data(), N, N), A_B(arm_B.inertia.data(), N, N);
   Eigen::Matrix<TwoLanes, N, N> L = Eigen::Matrix<TwoLanes, N, N>::NullaryExpr(
       [&](Eigen::Index i, Eigen::Index j) { return TwoLanes(A_A(i, j), A_B(i, j)); });
-  if (!cholesky_in_place(L)) return false;
+  Eigen::Matrix<TwoLanes, N, 1> reciprocal;
+  if (!cholesky_in_place(L, reciprocal)) return false;
   Eigen::Matrix<TwoLanes, 6, N> Z = Eigen::Matrix<TwoLanes, 6, N>::NullaryExpr(
       [&](Eigen::Index r, Eigen::Index c) { return TwoLanes(J_A(r, c), J_B(r, c)); });
-  forward_substitute_columns(L, Z);
+  forward_substitute_columns(L, reciprocal, Z);
   const auto arm = [](int k) { return [k](const TwoLanes& x) { return lane(x, k); }; };
   MutableMap<N, N>(data.cholesky_A.data(), N, N) = L.unaryExpr(arm(0));
   MutableMap<N, N>(data.cholesky_B.data(), N, N) = L.unaryExpr(arm(1));
+  MutableMap<N, 1>(data.cholesky_reciprocal_A.data(), N) = reciprocal.unaryExpr(arm(0));
+  MutableMap<N, 1>(data.cholesky_reciprocal_B.data(), N) = reciprocal.unaryExpr(arm(1));
   MutableMap<6, N>(data.half_solved_j_A.data(), 6, N) = Z.unaryExpr(arm(0));
   MutableMap<6, N>(data.half_solved_j_B.data(), 6, N) = Z.unaryExpr(arm(1));
   return true;
@@ -373,10 +419,10 @@ RELDYN_KERNEL void operational_space(const RelativeModel& model, const ArmTerms&
   if (!in_lockstep) {  // other sizes, or an inertia that is not positive definite (say which)
     // Both factorisations first: independent chains of square roots and divisions that the
     // core overlaps when they are next to each other.
-    factor_arm<NA>(arm_A, "A", data.cholesky_A);
-    factor_arm<NB>(arm_B, "B", data.cholesky_B);
-    half_solve<NA>(data.cholesky_A, J.template leftCols<NA>(nA), data.half_solved_j_A);
-    half_solve<NB>(data.cholesky_B, J.template rightCols<NB>(nB), data.half_solved_j_B);
+    factor_arm<NA>(arm_A, "A", data.cholesky_A, data.cholesky_reciprocal_A);
+    factor_arm<NB>(arm_B, "B", data.cholesky_B, data.cholesky_reciprocal_B);
+    half_solve<NA>(data.cholesky_A, data.cholesky_reciprocal_A, J.template leftCols<NA>(nA), data.half_solved_j_A);
+    half_solve<NB>(data.cholesky_B, data.cholesky_reciprocal_B, J.template rightCols<NB>(nB), data.half_solved_j_B);
   }
   const ConstMap<6, NA> Z_A(data.half_solved_j_A.data(), 6, nA);
   const ConstMap<6, NB> Z_B(data.half_solved_j_B.data(), 6, nB);
@@ -401,8 +447,8 @@ RELDYN_KERNEL void operational_space(const RelativeModel& model, const ArmTerms&
     auto dc_B = dc.template bottomRows<NB>(nB);
     dc_A.noalias() = Z_A.transpose() * data.op.inertia;
     dc_B.noalias() = Z_B.transpose() * data.op.inertia;
-    back_substitute(ConstMap<NA, NA>(data.cholesky_A.data(), nA, nA), dc_A);
-    back_substitute(ConstMap<NB, NB>(data.cholesky_B.data(), nB, nB), dc_B);
+    back_substitute(ConstMap<NA, NA>(data.cholesky_A.data(), nA, nA), ConstMap<NA, 1>(data.cholesky_reciprocal_A.data(), nA), dc_A);
+    back_substitute(ConstMap<NB, NB>(data.cholesky_B.data(), nB, nB), ConstMap<NB, 1>(data.cholesky_reciprocal_B.data(), nB), dc_B);
   }
 }
 
@@ -469,8 +515,8 @@ RELDYN_KERNEL void wrench_torque(const ArmTerms& arm_A, const ArmTerms& arm_B, R
   z = tau0;
   auto z_A = z.template head<NA>(nA);
   auto z_B = z.template segment<NB>(nA, nB);
-  forward_substitute(ConstMap<NA, NA>(data.cholesky_A.data(), nA, nA), z_A);
-  forward_substitute(ConstMap<NB, NB>(data.cholesky_B.data(), nB, nB), z_B);
+  forward_substitute(ConstMap<NA, NA>(data.cholesky_A.data(), nA, nA), ConstMap<NA, 1>(data.cholesky_reciprocal_A.data(), nA), z_A);
+  forward_substitute(ConstMap<NB, NB>(data.cholesky_B.data(), nB, nB), ConstMap<NB, 1>(data.cholesky_reciprocal_B.data(), nB), z_B);
   Vector6 task_velocity;  // J A_T⁻¹ τ0
   task_velocity.noalias() = ConstMap<6, NA>(data.half_solved_j_A.data(), 6, nA) * z_A;
   task_velocity.noalias() += ConstMap<6, NB>(data.half_solved_j_B.data(), 6, nB) * z_B;

@@ -53,7 +53,7 @@ std::string number_text(double v) {
 // tensor whose principal moments satisfy the triangle inequality I_a + I_b ≥ I_c.
 void check_inertia(const BodyInertia& body, const std::string& link, const std::string& path) {
   const std::string where = path + ": link '" + link + "' ";
-  if (!std::isfinite(body.mass) || !body.com.allFinite() || !body.rotational.allFinite()) {
+  if (!std::isfinite(body.mass) || !all_finite(body.com) || !all_finite(body.rotational)) {
     throw Error(where + "has a non-finite <inertial> value");
   }
   if (body.mass < 0.0) throw Error(where + "has a negative mass (" + number_text(body.mass) + " kg)");

@@ -211,11 +211,11 @@ void check_config(const FoamSpotConfig& c) {
        "need 0 < min_diameter < max_diameter");
   need(c.min_valid_depth_fraction > 0.0 && c.min_valid_depth_fraction <= 1.0 && c.min_valid_depth_px >= 1,
        "min_valid_depth_fraction must be in (0, 1] and min_valid_depth_px >= 1");
-  need(c.workspace_min.allFinite() && c.workspace_max.allFinite() && (c.workspace_min.array() < c.workspace_max.array()).all(),
+  need(all_finite(c.workspace_min) && all_finite(c.workspace_max) && (c.workspace_min.array() < c.workspace_max.array()).all(),
        "workspace_min must be below workspace_max on every axis");
-  need(c.grip_to_clean.allFinite() && c.grip_to_clean.norm() > 1e-9, "grip_to_clean must be a finite non-zero direction");
+  need(all_finite(c.grip_to_clean) && c.grip_to_clean.norm() > 1e-9, "grip_to_clean must be a finite non-zero direction");
   need(std::isfinite(c.min_separation) && c.min_separation >= 0.0, "min_separation must be >= 0");
-  need(!c.support || (c.support->point.allFinite() && c.support->normal.allFinite() && c.support->normal.norm() > 1e-9),
+  need(!c.support || (all_finite(c.support->point) && all_finite(c.support->normal) && c.support->normal.norm() > 1e-9),
        "support plane needs a finite point and a non-zero normal");
   need(std::isfinite(c.min_height) && std::isfinite(c.max_height) && c.max_height > c.min_height, "need min_height < max_height");
 }

@@ -21,7 +21,7 @@ void check_frame(const RgbdFrame& f) {
   if (f.depth.size() != pixels)
     throw Error("rgbd frame: depth image has " + std::to_string(f.depth.size()) + " values, expected " +
                 std::to_string(pixels) + " (width x height)");
-  if (!f.camera_in_world.rotation.allFinite() || !f.camera_in_world.position.allFinite())
+  if (!all_finite(f.camera_in_world.rotation) || !all_finite(f.camera_in_world.position))
     throw Error("rgbd frame: camera pose is not finite");
 }
 

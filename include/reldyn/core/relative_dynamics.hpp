@@ -135,9 +135,11 @@ struct RelativeData {
   OperationalSpaceMatrices op;
   OperationalSpaceOptions op_options;
 
-  /// Scratch, per arm: the Cholesky factor L_i of A_i = L_i L_iᵀ (lower triangle), the
-  /// half-solved Jacobian (Q_i J_i) L_i⁻ᵀ (6 x n_i) of op.jacobian, and a joint-space vector.
+  /// Scratch, per arm: the Cholesky factor L_i of A_i = L_i L_iᵀ (lower triangle) and 1 / diag(L_i)
+  /// (each solve with L_i reuses them instead of dividing again), the half-solved Jacobian
+  /// (Q_i J_i) L_i⁻ᵀ (6 x n_i) of op.jacobian, and a joint-space vector.
   MatrixX cholesky_A, cholesky_B;
+  VectorX cholesky_reciprocal_A, cholesky_reciprocal_B;
   Matrix6X half_solved_j_A, half_solved_j_B;
   VectorX joint_scratch;
 };

@@ -47,6 +47,16 @@ inline Pose operator*(const Pose& a, const Pose& b) {
   return out;
 }
 
+/// True when every entry is finite (none is ±inf or NaN). x · 0 is 0 for a finite x and NaN
+/// otherwise, so the sum is 0 exactly when all are: a packed product and sum, where Eigen's
+/// allFinite() tests entry by entry with a branch each (the control cycle checks its inputs and
+/// outputs several times; docs/performance.md). Relies on IEEE arithmetic: reldyn is not built
+/// with -ffast-math.
+template <typename Derived>
+bool all_finite(const Eigen::DenseBase<Derived>& x) {
+  return (x.derived().array() * 0.0).sum() == 0.0;
+}
+
 /// Skew-symmetric matrix: skew(a) * b == a.cross(b).
 inline Matrix3 skew(const Vector3& a) {
   Matrix3 s;
