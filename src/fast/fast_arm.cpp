@@ -1,8 +1,8 @@
 #include "reldyn/fast/fast_arm.hpp"
 
 #include <array>
-#include <type_traits>
 #include <cmath>
+#include <type_traits>
 #include <vector>
 
 #include <Eigen/Geometry>
