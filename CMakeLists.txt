@@ -27,11 +27,12 @@ if(RELDYN_NATIVE_ARCH)
   endif()
 endif()
 # The control cycle's kernels (RELDYN_KERNEL, include/reldyn/core/kernel_clones.hpp) compiled
-# twice, for baseline x86-64 and for x86-64-v3 (AVX2, FMA), the loader picking the one the CPU
-# runs: the default build then takes about 0.8 of its time on such CPUs (docs/performance.md).
+# three times, for baseline x86-64, x86-64-v3 (AVX2, FMA) and x86-64-v4 (AVX-512), the loader
+# picking the newest the CPU runs: the default build then takes about 0.8 of its time on such
+# CPUs (docs/performance.md).
 # Results differ between CPUs with and without x86-64-v3 by rounding; OFF gives every CPU the
 # baseline code. GCC on x86-64 only; without effect with RELDYN_NATIVE_ARCH.
-option(RELDYN_KERNEL_CLONES "Compile the control cycle's kernels for x86-64-v3 too, chosen at load time" ON)
+option(RELDYN_KERNEL_CLONES "Compile the control cycle's kernels for x86-64-v3 and x86-64-v4 too, chosen at load time" ON)
 if(NOT RELDYN_KERNEL_CLONES)
   add_compile_definitions(RELDYN_NO_KERNEL_CLONES)
 endif()

@@ -112,12 +112,15 @@ target_include_directories(test_task_sequencer PRIVATE ${PROJECT_SOURCE_DIR}/ben
 reldyn_add_test(test_vision_task SOURCES test_vision_task.cpp LIBS reldyn_sim)
 target_include_directories(test_vision_task PRIVATE ${PROJECT_SOURCE_DIR}/src/sim)
 
-# The kernels' baseline clone (include/reldyn/core/kernel_clones.hpp), which this machine's CPU
-# would not run: the kernels' tests again under qemu's user-mode emulation of a Westmere (SSE4.2,
-# no AVX). qemu-user is in scripts/install-deps.sh; without it these tests are not defined.
+# The kernels' clones (include/reldyn/core/kernel_clones.hpp) that this machine's CPU would not
+# pick: the kernels' tests again under qemu's user-mode emulation of a Haswell (AVX2, FMA, no
+# AVX-512: the x86-64-v3 clone) and of a Westmere (SSE4.2, no AVX: the baseline clone). qemu-user
+# is in scripts/install-deps.sh; without it these tests are not defined.
 find_program(RELDYN_QEMU qemu-x86_64)
 if(RELDYN_QEMU AND RELDYN_KERNEL_CLONES AND NOT RELDYN_NATIVE_ARCH AND CMAKE_SYSTEM_PROCESSOR STREQUAL "x86_64")
   foreach(name test_kernel_clone test_two_lanes test_fast_arm test_cycle_reference)
+    add_test(NAME ${name}_x86_64_v3_clone COMMAND ${RELDYN_QEMU} -cpu Haswell $<TARGET_FILE:${name}>)
+    set_tests_properties(${name}_x86_64_v3_clone PROPERTIES ENVIRONMENT RELDYN_EXPECTED_KERNEL_CLONE=x86-64-v3 TIMEOUT 300)
     add_test(NAME ${name}_baseline_clone COMMAND ${RELDYN_QEMU} -cpu Westmere $<TARGET_FILE:${name}>)
     set_tests_properties(${name}_baseline_clone PROPERTIES ENVIRONMENT RELDYN_EXPECTED_KERNEL_CLONE=x86-64 TIMEOUT 300)
   endforeach()

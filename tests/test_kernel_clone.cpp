@@ -1,7 +1,8 @@
 // Which clone of the control cycle's kernels runs (include/reldyn/core/kernel_clones.hpp). ctest
-// runs this natively and again under qemu's emulation of a CPU without x86-64-v3, with
-// RELDYN_EXPECTED_KERNEL_CLONE=x86-64: the runs of the kernels' tests under the same emulation
-// then test the baseline clone, not the one this machine would pick.
+// runs this natively and again under qemu's emulation of two older CPUs, with
+// RELDYN_EXPECTED_KERNEL_CLONE naming the clone each must pick (x86-64-v3 for a Haswell, x86-64
+// for a Westmere): the runs of the kernels' tests under the same emulations then test those
+// clones, not the one this machine would pick.
 #include <gtest/gtest.h>
 
 #include <cstdlib>
@@ -20,7 +21,7 @@ TEST(KernelClone, IsTheOneExpected) {
   } else if (const char* expected = std::getenv("RELDYN_EXPECTED_KERNEL_CLONE")) {
     EXPECT_EQ(clone, expected);
   } else {
-    EXPECT_TRUE(clone == "x86-64-v3" || clone == "x86-64") << clone;
+    EXPECT_TRUE(clone == "x86-64-v4" || clone == "x86-64-v3" || clone == "x86-64") << clone;
   }
 }
 

@@ -28,24 +28,6 @@ Matrix6 axis_matrix(const Matrix3& R, const Vector6& k) {
   return T.transpose() * k.asDiagonal() * T;
 }
 
-// M v for a block-diagonal M = [M_p 0; 0 M_o]: every 6x6 matrix of the law (gains, selection,
-// task rotation) is one by construction (axis_matrix, block_rotation), so the zero blocks are
-// skipped: two 3x3 products instead of a 6x6 one, the same sums without the zero terms.
-Vector6 blocks_times(const Matrix6& M, const Vector6& v) {
-  Vector6 out;
-  out.head<3>().noalias() = M.topLeftCorner<3, 3>() * v.head<3>();
-  out.tail<3>().noalias() = M.bottomRightCorner<3, 3>() * v.tail<3>();
-  return out;
-}
-
-// Mᵀ v for the same block-diagonal M.
-Vector6 blocks_transpose_times(const Matrix6& M, const Vector6& v) {
-  Vector6 out;
-  out.head<3>().noalias() = M.topLeftCorner<3, 3>().transpose() * v.head<3>();
-  out.tail<3>().noalias() = M.bottomRightCorner<3, 3>().transpose() * v.tail<3>();
-  return out;
-}
-
 }  // namespace
 
 HybridControllerModel::HybridControllerModel(const RelativeModel& relative,
@@ -275,8 +257,12 @@ RELDYN_KERNEL void hybrid_control_step(const HybridControllerModel& model, const
   // Position/orientation PD (eq. 24).
   data.error.head<3>() = rel.position - target.position;
   data.error.tail<3>() = orientation_error(rel.rotation, target.rotation);
-  data.position_command = target.acceleration - blocks_times(model.kv_matrix(), velocity - target.velocity) -
-                          blocks_times(model.kp_matrix(), data.error);
+  // The law's 6x6 matrices (gains, selection, task rotation) are block-diagonal by construction
+  // (axis_matrix, block_rotation), but whole 6x6 products are faster than two 3x3 ones, with the
+  // same sums: they write each vector in three packets, where the halves of 3 were a packet and
+  // a scalar each, which the next packed read had to wait for (docs/performance.md).
+  data.position_command = target.acceleration - model.kv_matrix() * (velocity - target.velocity) -
+                          model.kp_matrix() * data.error;
 
   // Force PI (eq. 25) with anti-windup: per task axis, |K_iF ∫| <= integral_limit, and the
   // integral is frozen while the torques saturate.
@@ -292,7 +278,7 @@ RELDYN_KERNEL void hybrid_control_step(const HybridControllerModel& model, const
   const Matrix6& T = model.task_rotation6();
   Vector6 integral_term = Vector6::Zero();  // in task coordinates
   {
-    const Vector6 error_task = blocks_times(T, force_error);
+    const Vector6 error_task = T * force_error;
     for (int i = 0; i < 6; ++i) {
       const double ki = c.ki_force(i);
       if (ki <= 0.0) {
@@ -305,17 +291,16 @@ RELDYN_KERNEL void hybrid_control_step(const HybridControllerModel& model, const
       integral_term(i) = ki * data.force_integral(i);
     }
   }
-  const Vector6 force_part = target.wrench - blocks_times(model.kp_force_matrix(), force_error) -
-                             blocks_transpose_times(T, integral_term);
-  const Vector6 damping_part = blocks_times(model.kd_force_matrix(), velocity);
+  const Vector6 force_part = target.wrench - model.kp_force_matrix() * force_error - T.transpose() * integral_term;
+  const Vector6 damping_part = model.kd_force_matrix() * velocity;
   data.force_command = force_part - damping_part;
 
   null_space_torque(c, arm_A, arm_B, rel.tip_twist_A, q, dq, absolute, data);
 
   // Composition and torques: Ω selects the motion axes, Ω̄ = I − Ω the force axes.
   const Matrix6& omega = model.selection();
-  const auto motion_axes = [&omega](const Vector6& v) { return blocks_times(omega, v); };
-  const auto force_axes = [&omega](const Vector6& v) -> Vector6 { return v - blocks_times(omega, v); };
+  const auto motion_axes = [&omega](const Vector6& v) -> Vector6 { return omega * v; };
+  const auto force_axes = [&omega](const Vector6& v) -> Vector6 { return v - omega * v; };
   if (c.force_law == ForceLaw::paper) {
     const Vector6 u = motion_axes(data.position_command) + force_axes(data.force_command);
     data.task_wrench.noalias() = rel.op.inertia * (u - rel.op.jdot_qdot);

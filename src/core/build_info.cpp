@@ -8,9 +8,10 @@ namespace reldyn {
 
 const char* core_instruction_sets() { return Eigen::SimdInstructionSetsInUse(); }
 
-// The same test as the loader's resolver for target_clones("arch=x86-64-v3", "default").
+// The same tests, in the same order, as the loader's resolver for the clones of RELDYN_KERNEL.
 const char* kernel_clone() {
 #if RELDYN_KERNEL_CLONES
+  if (__builtin_cpu_supports("x86-64-v4")) return "x86-64-v4";
   return __builtin_cpu_supports("x86-64-v3") ? "x86-64-v3" : "x86-64";
 #else
   return "none";

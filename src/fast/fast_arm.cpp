@@ -93,6 +93,7 @@ struct BodyState {
   Vec3<T> position;
   Vec3<T> omega, alpha, acceleration;  // angular velocity/acceleration, origin acceleration at q̈ = 0
   Vec3<T> s_angular, s_linear;         // motion subspace about the base origin [ω; v_O] per unit q̇
+  T sine, cosine;                      // of a revolute joint's q
 };
 
 struct ChainModel {
@@ -275,15 +276,21 @@ class Recursion {
     base.omega.setZero();
     base.alpha.setZero();
     base.acceleration.setZero();
+    const auto joint_value = [&in](const double* ArmInput::*values, int i) {  // q or q̇ of joint i
+      T value;
+      for (int k = 0; k < kLanes; ++k) set_lane(value, k, (in[k].*values)[i]);
+      return value;
+    };
+    // Every joint's sine and cosine before the bodies: independent chains, one per joint, that the
+    // core overlaps. Inside the loop each one's latency lay on the path from a body to the next.
+    for (int i = 0; i < dof_; ++i) {
+      if (!joints_[i].prismatic) sin_cos(joint_value(&ArmInput::q, i), states_[i].sine, states_[i].cosine);
+    }
     for (int i = 0; i < dof_; ++i) {
       const Joint<T>& joint = joints_[i];
       const BodyState<T>& parent = i == 0 ? base : states_[i - 1];
       BodyState<T>& s = states_[i];
-      T q, dq;
-      for (int k = 0; k < kLanes; ++k) {
-        set_lane(q, k, in[k].q[i]);
-        set_lane(dq, k, in[k].dq[i]);
-      }
+      const T dq = joint_value(&ArmInput::dq, i);
       Mat3<T> frame;  // the body at q = 0
       if (joint.source[0] >= 0) {
         for (int c = 0; c < 3; ++c) frame.col(c) = joint.sign(c) * parent.rotation.col(joint.source[c]);
@@ -294,12 +301,10 @@ class Recursion {
       Vec3<T> delta = parent.rotation * joint.position;
       if (joint.prismatic) {
         s.rotation = frame;
-        delta += q * z;
+        delta += joint_value(&ArmInput::q, i) * z;
       } else {
-        T c, sn;
-        sin_cos(q, sn, c);
-        s.rotation.col(0) = c * frame.col(0) + sn * frame.col(1);
-        s.rotation.col(1) = c * frame.col(1) - sn * frame.col(0);
+        s.rotation.col(0) = s.cosine * frame.col(0) + s.sine * frame.col(1);
+        s.rotation.col(1) = s.cosine * frame.col(1) - s.sine * frame.col(0);
         s.rotation.col(2) = z;
       }
       s.position = parent.position + delta;

@@ -31,7 +31,7 @@ def test_json_report():
     assert out["method"] == {"warmup": 20, "batches": 3, "batch_size": 10, "states": 4}
     if platform.machine() == "x86_64":
         assert "SSE2" in out["instruction_sets"].split(", ")
-    assert out["kernel_clone"] in ("x86-64-v3", "x86-64", "none")
+    assert out["kernel_clone"] in ("x86-64-v4", "x86-64-v3", "x86-64", "none")
 
 
 def test_text_report_names_the_instruction_sets():
