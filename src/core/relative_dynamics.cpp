@@ -54,62 +54,86 @@ using fixed_size::ConstMap;
 using fixed_size::MutableMap;
 using fixed_size::sum_of;
 
+// for (i = begin; i < end; ++i) body(i), unrolled if Unroll. The triangular loops below unroll
+// when their sizes are fixed: every index is then a constant, the branches and index arithmetic
+// go, and the factors stay in registers from the factorisation to the solves (docs/performance.md,
+// seventh round). At dynamic sizes the unrolled short loops measured slower, so they stay loops.
+template <bool Unroll, typename Body>
+void for_index(Eigen::Index begin, Eigen::Index end, const Body& body) {
+  if constexpr (Unroll) {
+#pragma GCC unroll 8
+    for (Eigen::Index i = begin; i < end; ++i) body(i);
+  } else {
+    for (Eigen::Index i = begin; i < end; ++i) body(i);
+  }
+}
+
+template <typename M>
+constexpr bool fixed_rows = M::RowsAtCompileTime != Eigen::Dynamic;
+
 // In-place Cholesky A = L Lᵀ on the lower triangle, with 1 / diag(L) in `reciprocal`; false
-// unless A is positive definite (in every lane, for TwoLanes). Scalar loops: for these sizes they
-// beat Eigen's LLT (blocked, dynamic-size inner products). The column below the diagonal is
-// scaled by one reciprocal: a division per entry kept the divider busy on the critical path
-// (sqrt → divisions → next column). The substitutions below reuse the same reciprocals.
+// unless A is positive definite (in every lane, for TwoLanes; L is then garbage). Scalar loops:
+// for these sizes they beat Eigen's LLT (blocked, dynamic-size inner products). The column below
+// the diagonal is scaled by one reciprocal: a division per entry kept the divider busy on the
+// critical path (sqrt → divisions → next column). The substitutions below reuse the same
+// reciprocals.
 template <typename M, typename V>
 bool cholesky_in_place(Eigen::MatrixBase<M> const& a_, Eigen::MatrixBase<V> const& reciprocal_) {
   using Scalar = typename M::Scalar;
+  constexpr bool unroll = fixed_rows<M>;
   auto& a = const_cast<Eigen::MatrixBase<M>&>(a_);
   auto& reciprocal_diagonal = const_cast<Eigen::MatrixBase<V>&>(reciprocal_);
-  const Eigen::Index n = a.rows();
-  for (Eigen::Index j = 0; j < n; ++j) {
+  bool positive_definite = true;
+  for_index<unroll>(0, a.rows(), [&](Eigen::Index j) {
     Scalar d = a(j, j);
-    for (Eigen::Index k = 0; k < j; ++k) d -= a(j, k) * a(j, k);
-    if (!positive(d)) return false;
+    for_index<unroll>(0, j, [&](Eigen::Index k) { d -= a(j, k) * a(j, k); });
+    positive_definite = positive_definite && positive(d);
     a(j, j) = square_root(d);
     const Scalar reciprocal = Scalar(1.0) / a(j, j);
     reciprocal_diagonal(j) = reciprocal;
-    for (Eigen::Index i = j + 1; i < n; ++i) {
+    for_index<unroll>(j + 1, a.rows(), [&](Eigen::Index i) {
       Scalar s = a(i, j);
-      for (Eigen::Index k = 0; k < j; ++k) s -= a(i, k) * a(j, k);
+      for_index<unroll>(0, j, [&](Eigen::Index k) { s -= a(i, k) * a(j, k); });
       a(i, j) = s * reciprocal;
-    }
-  }
-  return true;
+    });
+  });
+  return positive_definite;
 }
 
 // X ← L⁻¹ X for the lower triangle L, r = 1 / diag(L).
 template <typename ML, typename VR, typename MX>
 void forward_substitute(const Eigen::MatrixBase<ML>& L, const Eigen::MatrixBase<VR>& r, Eigen::MatrixBase<MX> const& x_) {
+  constexpr bool unroll = fixed_rows<ML>;
   auto& x = const_cast<Eigen::MatrixBase<MX>&>(x_);
-  for (Eigen::Index i = 0; i < L.rows(); ++i) {
-    for (Eigen::Index k = 0; k < i; ++k) x.row(i) -= L(i, k) * x.row(k);
+  for_index<unroll>(0, L.rows(), [&](Eigen::Index i) {
+    for_index<unroll>(0, i, [&](Eigen::Index k) { x.row(i) -= L(i, k) * x.row(k); });
     x.row(i) *= r(i);
-  }
+  });
 }
 
 // X ← X L⁻ᵀ for the lower triangle L, column by column (X Lᵀ = B; columns are contiguous).
 template <typename ML, typename VR, typename MX>
 void forward_substitute_columns(const Eigen::MatrixBase<ML>& L, const Eigen::MatrixBase<VR>& r,
                                 Eigen::MatrixBase<MX> const& x_) {
+  constexpr bool unroll = fixed_rows<ML>;
   auto& x = const_cast<Eigen::MatrixBase<MX>&>(x_);
-  for (Eigen::Index i = 0; i < L.rows(); ++i) {
-    for (Eigen::Index k = 0; k < i; ++k) x.col(i) -= L(i, k) * x.col(k);
+  for_index<unroll>(0, L.rows(), [&](Eigen::Index i) {
+    for_index<unroll>(0, i, [&](Eigen::Index k) { x.col(i) -= L(i, k) * x.col(k); });
     x.col(i) *= r(i);
-  }
+  });
 }
 
-// X ← L⁻ᵀ X for the lower triangle L.
+// X ← L⁻ᵀ X for the lower triangle L (rows from the last up).
 template <typename ML, typename VR, typename MX>
 void back_substitute(const Eigen::MatrixBase<ML>& L, const Eigen::MatrixBase<VR>& r, Eigen::MatrixBase<MX> const& x_) {
+  constexpr bool unroll = fixed_rows<ML>;
   auto& x = const_cast<Eigen::MatrixBase<MX>&>(x_);
-  for (Eigen::Index i = L.rows() - 1; i >= 0; --i) {
-    for (Eigen::Index k = i + 1; k < L.rows(); ++k) x.row(i) -= L(k, i) * x.row(k);
+  const Eigen::Index n = L.rows();
+  for_index<unroll>(0, n, [&](Eigen::Index up) {
+    const Eigen::Index i = n - 1 - up;
+    for_index<unroll>(i + 1, n, [&](Eigen::Index k) { x.row(i) -= L(k, i) * x.row(k); });
     x.row(i) *= r(i);
-  }
+  });
 }
 
 // 1-norm of a matrix (maximum column sum).
