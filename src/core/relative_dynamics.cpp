@@ -422,6 +422,21 @@ bool factor_and_half_solve_in_lockstep(const ArmTerms& arm_A, const ArmTerms& ar
   return true;
 }
 
+// factor_arm and half_solve for each arm on its own: arms of other sizes, or an inertia that is
+// not positive definite (which it names). A kernel of its own, called, not inlined: at 7 + 7 it
+// is the cold path, and unrolled it made the operational-space kernel half as long again.
+template <int NA, int NB>
+RELDYN_KERNEL void factor_and_half_solve_each(const ArmTerms& arm_A, const ArmTerms& arm_B, RelativeData& data) {
+  const int nA = arm_A.dof(), nB = arm_B.dof();
+  const ConstMap<6, sum_of(NA, NB)> J(data.op.jacobian.data(), 6, nA + nB);
+  // Both factorisations first: independent chains of square roots and divisions that the
+  // core overlaps when they are next to each other.
+  factor_arm<NA>(arm_A, "A", data.cholesky_A, data.cholesky_reciprocal_A);
+  factor_arm<NB>(arm_B, "B", data.cholesky_B, data.cholesky_reciprocal_B);
+  half_solve<NA>(data.cholesky_A, data.cholesky_reciprocal_A, J.template leftCols<NA>(nA), data.half_solved_j_A);
+  half_solve<NB>(data.cholesky_B, data.cholesky_reciprocal_B, J.template rightCols<NB>(nB), data.half_solved_j_B);
+}
+
 template <int NA, int NB>
 RELDYN_KERNEL void operational_space(const RelativeModel& model, const ArmTerms& arm_A, const ArmTerms& arm_B,
                        const OperationalSpaceOptions& options, RelativeData& data) {
@@ -440,14 +455,7 @@ RELDYN_KERNEL void operational_space(const RelativeModel& model, const ArmTerms&
   if constexpr (NA == NB && NA != Eigen::Dynamic) {
     in_lockstep = factor_and_half_solve_in_lockstep<NA>(arm_A, arm_B, J.template leftCols<NA>(), J.template rightCols<NB>(), data);
   }
-  if (!in_lockstep) {  // other sizes, or an inertia that is not positive definite (say which)
-    // Both factorisations first: independent chains of square roots and divisions that the
-    // core overlaps when they are next to each other.
-    factor_arm<NA>(arm_A, "A", data.cholesky_A, data.cholesky_reciprocal_A);
-    factor_arm<NB>(arm_B, "B", data.cholesky_B, data.cholesky_reciprocal_B);
-    half_solve<NA>(data.cholesky_A, data.cholesky_reciprocal_A, J.template leftCols<NA>(nA), data.half_solved_j_A);
-    half_solve<NB>(data.cholesky_B, data.cholesky_reciprocal_B, J.template rightCols<NB>(nB), data.half_solved_j_B);
-  }
+  if (!in_lockstep) factor_and_half_solve_each<NA, NB>(arm_A, arm_B, data);
   const ConstMap<6, NA> Z_A(data.half_solved_j_A.data(), 6, nA);
   const ConstMap<6, NB> Z_B(data.half_solved_j_B.data(), 6, nB);
 
