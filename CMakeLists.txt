@@ -8,13 +8,13 @@ set(CMAKE_POSITION_INDEPENDENT_CODE ON)
 if(NOT CMAKE_BUILD_TYPE)
   set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
 endif()
-# -O3 measurably beats -O2 on the control cycle (docs/performance.md).
+# -O3: the control cycle is measured with it (docs/performance.md).
 set(CMAKE_CXX_FLAGS_RELEASE "-O3 -DNDEBUG")
 
 option(RELDYN_BUILD_TESTS "Build the GoogleTest suite" ON)
-# The building machine's instruction set (AVX2/AVX-512, FMA) for every target: the control cycle
-# runs about a sixth faster (docs/performance.md), but the build then runs only on CPUs like
-# this one, so it is off by default. Eigen's alignment stays at 16 bytes either way
+# The building machine's instruction set (AVX2/AVX-512, FMA) for every target: no faster than the
+# default build's kernel clones on the machines measured (docs/performance.md#reldyn_native_arch),
+# and the build then runs only on CPUs like this one, so it is off by default. Eigen's alignment stays at 16 bytes either way
 # (src/core/CMakeLists.txt), so code built without the flag can still use these libraries.
 option(RELDYN_NATIVE_ARCH "Compile for the building machine's CPU (-march=native)" OFF)
 if(RELDYN_NATIVE_ARCH)
@@ -49,6 +49,9 @@ endif()
 # stay out of the installed package's link interface.
 set(BUILD_SHARED_LIBS ON)
 include(GNUInstallDirs)
+# Every shared library in one folder of the build tree, as in the install prefix: the arm
+# backends find the MuJoCo backend beside themselves (src/backends).
+set(CMAKE_LIBRARY_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/${CMAKE_INSTALL_LIBDIR})
 # The installed CLI and libraries find each other from the prefix ($ORIGIN-relative), and
 # keep the absolute paths of their third-party dependencies.
 set(CMAKE_INSTALL_RPATH "$ORIGIN/../${CMAKE_INSTALL_LIBDIR}")
@@ -73,7 +76,8 @@ find_package(nlohmann_json 3 REQUIRED)
 # ---- components, innermost first -----------------------------------------------------------
 add_subdirectory(src/core)
 add_subdirectory(src/yaml)
-add_subdirectory(src/robot)
+add_subdirectory(src/files)
+add_subdirectory(src/robot_io)
 add_subdirectory(src/urdf)
 add_subdirectory(src/fast)
 add_subdirectory(src/kdl)
@@ -82,8 +86,12 @@ add_subdirectory(src/setup)
 add_subdirectory(src/backends)
 add_subdirectory(src/control)
 add_subdirectory(src/vision)
-add_subdirectory(src/sim)
+add_subdirectory(src/experiment)
 add_subdirectory(src/robot_loop)
+add_subdirectory(src/plant)
+add_subdirectory(src/sim)
+add_subdirectory(src/sweep)
+add_subdirectory(src/emulator)
 add_subdirectory(bench)
 add_subdirectory(src/cli)
 if(RELDYN_BUILD_PYTHON)
@@ -91,18 +99,19 @@ if(RELDYN_BUILD_PYTHON)
 endif()
 
 # ---- install: headers, libraries, the CLI and the CMake package reldyn::<component> ----------
-# The installed components (reldyn_backends loads the three arm backends); the CLI and the Python
-# module load reldyn_sim. New shared libraries go here.
+# The installed components, innermost first (docs/api/mainpage.md lists them). New shared
+# libraries go here.
 set(RELDYN_INSTALLED_LIBRARIES
-  reldyn_core reldyn_urdf reldyn_fast reldyn_kdl reldyn_mujoco reldyn_setup reldyn_backends reldyn_control reldyn_vision
-  reldyn_sim reldyn_robot_io reldyn_robot)
+  reldyn_core reldyn_urdf reldyn_fast reldyn_kdl reldyn_mujoco reldyn_setup reldyn_backends reldyn_control reldyn_vision_config reldyn_vision
+  reldyn_experiment reldyn_robot_io reldyn_robot_loop reldyn_plant reldyn_sim reldyn_sweep reldyn_emulator)
 foreach(lib IN LISTS RELDYN_INSTALLED_LIBRARIES)
   string(REPLACE "reldyn_" "" component ${lib})
   set_target_properties(${lib} PROPERTIES EXPORT_NAME ${component})
   add_library(reldyn::${component} ALIAS ${lib})
 endforeach()
 set_target_properties(reldyn_cli PROPERTIES EXPORT_NAME cli)
-install(TARGETS ${RELDYN_INSTALLED_LIBRARIES} reldyn_cli EXPORT reldynTargets
+set_target_properties(reldyn_robot_cli PROPERTIES EXPORT_NAME robot_cli)
+install(TARGETS ${RELDYN_INSTALLED_LIBRARIES} reldyn_cli reldyn_robot_cli EXPORT reldynTargets
   RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR}
   LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}
   ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR})
@@ -116,6 +125,18 @@ write_basic_package_version_file(${CMAKE_BINARY_DIR}/reldynConfigVersion.cmake
   COMPATIBILITY SameMinorVersion)
 install(FILES ${CMAKE_BINARY_DIR}/reldynConfig.cmake ${CMAKE_BINARY_DIR}/reldynConfigVersion.cmake
   DESTINATION ${RELDYN_CMAKE_DIR})
+
+# ---- data under share/reldyn, laid out the same in the build tree: the CLI finds it beside its
+# own bin/ (models and scenarios are installed; the build tree's CLI takes them from the source).
+set(RELDYN_DATADIR ${CMAKE_INSTALL_DATADIR}/reldyn)
+file(GLOB RELDYN_PLOT_FILES RELATIVE ${PROJECT_SOURCE_DIR}/python CONFIGURE_DEPENDS python/reldyn_plots/*.py)
+foreach(file IN LISTS RELDYN_PLOT_FILES)
+  configure_file(python/${file} ${CMAKE_BINARY_DIR}/${RELDYN_DATADIR}/python/${file} COPYONLY)
+endforeach()
+install(DIRECTORY python/reldyn_plots DESTINATION ${RELDYN_DATADIR}/python FILES_MATCHING PATTERN "*.py")
+install(DIRECTORY models/ DESTINATION ${RELDYN_DATADIR}/models
+  FILES_MATCHING PATTERN "*.urdf" PATTERN "*.yaml" PATTERN "README.md")
+install(DIRECTORY scenarios/ DESTINATION ${RELDYN_DATADIR}/scenarios FILES_MATCHING PATTERN "*.yaml")
 
 # API reference (Doxygen), on request only: cmake --build build --target docs
 find_package(Doxygen QUIET)

@@ -29,7 +29,7 @@ void bind_control(pybind11::module_& m);
 // reldyn.run_scenario, reldyn.scenario_runs (reldyn_sim).
 void bind_sim(pybind11::module_& m);
 
-// reldyn.Sweep, reldyn.SweepResults (reldyn_sim).
+// reldyn.Sweep, reldyn.SweepResults (reldyn_sweep).
 void bind_sweep(pybind11::module_& m);
 
 }  // namespace reldyn::python

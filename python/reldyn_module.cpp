@@ -14,7 +14,7 @@
 
 #include "bindings.hpp"
 #include "reldyn/core/error.hpp"
-#include "reldyn/backends/arm_backend.hpp"
+#include "reldyn/backends/terms_report.hpp"
 #include "reldyn/control/controller_settings.hpp"
 
 namespace py = pybind11;
@@ -22,42 +22,6 @@ namespace py = pybind11;
 namespace reldyn::python {
 
 namespace {
-
-// One arm's entry of `reldyn terms` ("arms.A" / "arms.B").
-struct ArmResult {
-  std::string urdf, base_link, tip_link;
-  Pose base_in_world;
-  Vector3 gravity_base;
-  Vector3 p;
-  Matrix3 R;
-  Matrix6X J;
-  Vector6 Jdot_qdot;
-  MatrixX M;
-  VectorX h, g;
-};
-
-struct TermsResult {
-  Vector3 p_rel;
-  Matrix3 R_rel;
-  Matrix6X J_R, J_R_identity_wrench;
-  Vector6 Jdot_qdot_R, Jdot_qdot_R_identity_wrench;
-  Matrix6 Lambda_R_paper;
-  // Absent where J_R has lost rank (singular) and the singularity handling is none.
-  std::optional<Matrix6> Lambda_R;
-  std::optional<MatrixX6> Jbar_R;
-  std::optional<MatrixX> null_space;
-  std::optional<VectorX> tau;
-  double condition_number = kMaxConditionNumber;  // RelativeData::op, of the unregularised Λ_R⁻¹
-  bool regularised = false;
-  bool singular = false;
-  ArmResult A, B;
-};
-
-ArmResult arm_result(const DualArmSetup& setup, const ArmSetup& arm, const ArmTerms& terms) {
-  return {arm.urdf,           arm.base_link,       arm.tip_link,      arm.base_in_world,
-          setup.gravity_in_base(arm), terms.tip.position, terms.tip.rotation, terms.jacobian,
-          terms.jdot_qdot,    terms.inertia,       terms.coriolis,    terms.gravity};
-}
 
 // A setup's dual arm with its workspace: what one `reldyn terms` call builds, kept alive.
 class PyDualArm {
@@ -73,33 +37,11 @@ class PyDualArm {
   DualArm& dual_arm() { return dual_arm_; }
   const DualArm& dual_arm() const { return dual_arm_; }
 
-  TermsResult terms(const VectorX& q, const std::optional<VectorX>& dq, const std::optional<VectorX>& u,
+  TermsReport terms(const VectorX& q, const std::optional<VectorX>& dq, const std::optional<VectorX>& u,
                     const std::string& singularity, double min_eigenvalue) {
     const OperationalSpaceOptions options = parse_options("relative", "exact", singularity, min_eigenvalue);
     const Vector6 u6 = checked("--u", u, 6);
-    TermsResult out;
-    out.singular = dual_arm_.compute_allowing_rank_loss(checked("--q", q, dof()), checked("--dq", dq, dof()), options, data_);
-    const RelativeData& rel = data_.relative;
-    out.p_rel = rel.position;
-    out.R_rel = rel.rotation;
-    out.J_R = rel.jacobian;
-    out.J_R_identity_wrench = rel.jacobian_identity_wrench;
-    out.Jdot_qdot_R = rel.jdot_qdot;
-    out.Jdot_qdot_R_identity_wrench = rel.jdot_qdot_identity_wrench;
-    paper_relative_inertia(dual_arm_.model(), data_.arm_A, data_.arm_B, RelativeJacobian::relative,
-                           out.Lambda_R_paper);
-    out.A = arm_result(setup_, setup_.arm_A, data_.arm_A);
-    out.B = arm_result(setup_, setup_.arm_B, data_.arm_B);
-    if (out.singular && options.singularity == SingularityHandling::none) return out;  // no Λ_R, J̄_R, τ
-    out.Lambda_R = rel.op.inertia;
-    out.condition_number = rel.op.condition_number;
-    out.regularised = rel.op.regularised;
-    out.Jbar_R = rel.op.dc_inverse;
-    out.null_space = MatrixX(dof(), dof());
-    null_space_projector(rel, *out.null_space);
-    out.tau = VectorX(dof());
-    relative_torque(data_.arm_A, data_.arm_B, data_.relative, u6, VectorX(), *out.tau);
-    return out;
+    return terms_report(setup_, dual_arm_, data_, checked("--q", q, dof()), checked("--dq", dq, dof()), u6, options);
   }
 
   VectorX torque(const VectorX& q, const std::optional<VectorX>& dq, const std::optional<VectorX>& u,
@@ -131,27 +73,14 @@ class PyDualArm {
 };
 
 // Limits of both arms, q = [q_A; q_B] order.
-py::dict joint_limits(const DualArm& d) {
-  const JointLimits& a = d.arm_A().info().limits;
-  const JointLimits& b = d.arm_B().info().limits;
-  auto cat = [](const VectorX& x, const VectorX& y) {
-    VectorX v(x.size() + y.size());
-    v << x, y;
-    return v;
-  };
+py::dict limits_dict(const DualArm& d) {
+  const JointLimits l = joint_limits(d);
   py::dict out;
-  out["lower"] = cat(a.lower, b.lower);
-  out["upper"] = cat(a.upper, b.upper);
-  out["velocity"] = cat(a.velocity, b.velocity);
-  out["effort"] = cat(a.effort, b.effort);
+  out["lower"] = l.lower;
+  out["upper"] = l.upper;
+  out["velocity"] = l.velocity;
+  out["effort"] = l.effort;
   return out;
-}
-
-std::vector<std::string> joint_names(const DualArm& d) {
-  std::vector<std::string> names = d.arm_A().info().joint_names;
-  const auto& b = d.arm_B().info().joint_names;
-  names.insert(names.end(), b.begin(), b.end());
-  return names;
 }
 
 py::dict pose_dict(const Pose& pose) {
@@ -161,38 +90,29 @@ py::dict pose_dict(const Pose& pose) {
   return d;
 }
 
-py::dict arm_dict(const ArmResult& a) {
-  py::dict d;
-  d["urdf"] = a.urdf;
-  d["base_link"] = a.base_link;
-  d["tip_link"] = a.tip_link;
-  d["base_in_world"] = pose_dict(a.base_in_world);
-  d["gravity_base"] = a.gravity_base;
-  d["p"] = a.p;
-  d["R"] = a.R;
-  d["J"] = a.J;
-  d["Jdot_qdot"] = a.Jdot_qdot;
-  d["M"] = a.M;
-  d["h"] = a.h;
-  d["g"] = a.g;
-  return d;
+// One value of the report for Python: numpy arrays, absent ones None.
+struct PyValue {
+  py::object operator()(const Pose& v) const { return pose_dict(v); }
+  template <class T>
+  py::object operator()(const std::optional<T>& v) const {
+    return v ? (*this)(*v) : py::none();
+  }
+  template <class T>
+  py::object operator()(const T& v) const {
+    return py::cast(v);
+  }
+};
+
+py::dict arm_dict(const ArmTermsReport& arm) {
+  py::dict a;
+  visit_arm_terms(arm, [&a](const char* key, const auto& value) { a[key] = PyValue{}(value); });
+  return a;
 }
 
-// The CLI's JSON object, with numpy arrays for the nested lists.
-py::dict terms_dict(const TermsResult& t) {
-  py::dict d;
-  d["p_rel"] = t.p_rel;
-  d["R_rel"] = t.R_rel;
-  d["J_R"] = t.J_R;
-  d["J_R_identity_wrench"] = t.J_R_identity_wrench;
-  d["Jdot_qdot_R"] = t.Jdot_qdot_R;
-  d["Lambda_R"] = t.Lambda_R ? py::cast(*t.Lambda_R) : py::none();
-  d["Lambda_R_paper"] = t.Lambda_R_paper;
-  d["Jbar_R"] = t.Jbar_R ? py::cast(*t.Jbar_R) : py::none();
-  d["tau"] = t.tau ? py::cast(*t.tau) : py::none();
-  d["singular"] = t.singular;
-  d["regularised"] = t.regularised;
-  py::dict arms;
+// The CLI's JSON object (the same names: visit_terms), with numpy arrays for the nested lists.
+py::dict terms_dict(const TermsReport& t) {
+  py::dict d, arms;
+  visit_terms(t, [&d](const char* key, const auto& value) { d[key] = PyValue{}(value); });
   arms["A"] = arm_dict(t.A);
   arms["B"] = arm_dict(t.B);
   d["arms"] = arms;
@@ -289,52 +209,52 @@ Bad input raises reldyn.Error (a ValueError) with the message `reldyn terms` pri
         return "Pose(p=" + py::repr(py::cast(pose.position)).cast<std::string>() + ", R=...)";
       });
 
-  py::class_<ArmResult>(m, "ArmTerms",
+  py::class_<ArmTermsReport>(m, "ArmTerms",
                         "One arm's terms, in that arm's own base frame (the CLI's arms.A / arms.B).")
-      .def_readonly("urdf", &ArmResult::urdf, "The arm's URDF path (opens from the current directory).")
-      .def_readonly("base_link", &ArmResult::base_link, "Base link name.")
-      .def_readonly("tip_link", &ArmResult::tip_link, "Tip (tool) link name.")
-      .def_readonly("base_in_world", &ArmResult::base_in_world, "Pose of the arm's base in the world.")
-      .def_readonly("gravity_base", &ArmResult::gravity_base, "Gravity in the base frame (3,), m/s².")
-      .def_readonly("p", &ArmResult::p, "Tip position in the base (3,).")
-      .def_readonly("R", &ArmResult::R, "Tip rotation in the base (3 x 3).")
-      .def_readonly("J", &ArmResult::J, "Geometric Jacobian (6 x n_i), [linear; angular], point = tip.")
-      .def_readonly("Jdot_qdot", &ArmResult::Jdot_qdot, "J̇ q̇ (6,): tip acceleration at q̈ = 0.")
-      .def_readonly("M", &ArmResult::M, "Joint-space inertia A_i (n_i x n_i).")
-      .def_readonly("h", &ArmResult::h, "Coriolis and centrifugal torques (n_i,).")
-      .def_readonly("g", &ArmResult::g, "Gravity torques (n_i,): τ = M q̈ + h + g.")
+      .def_readonly("urdf", &ArmTermsReport::urdf, "The arm's URDF path (opens from the current directory).")
+      .def_readonly("base_link", &ArmTermsReport::base_link, "Base link name.")
+      .def_readonly("tip_link", &ArmTermsReport::tip_link, "Tip (tool) link name.")
+      .def_readonly("base_in_world", &ArmTermsReport::base_in_world, "Pose of the arm's base in the world.")
+      .def_readonly("gravity_base", &ArmTermsReport::gravity_base, "Gravity in the base frame (3,), m/s².")
+      .def_readonly("p", &ArmTermsReport::p, "Tip position in the base (3,).")
+      .def_readonly("R", &ArmTermsReport::R, "Tip rotation in the base (3 x 3).")
+      .def_readonly("J", &ArmTermsReport::J, "Geometric Jacobian (6 x n_i), [linear; angular], point = tip.")
+      .def_readonly("Jdot_qdot", &ArmTermsReport::Jdot_qdot, "J̇ q̇ (6,): tip acceleration at q̈ = 0.")
+      .def_readonly("M", &ArmTermsReport::M, "Joint-space inertia A_i (n_i x n_i).")
+      .def_readonly("h", &ArmTermsReport::h, "Coriolis and centrifugal torques (n_i,).")
+      .def_readonly("g", &ArmTermsReport::g, "Gravity torques (n_i,): τ = M q̈ + h + g.")
       .def("to_dict", &arm_dict, "The CLI's JSON entry for this arm, arrays as numpy.");
 
-  py::class_<TermsResult>(m, "Terms",
+  py::class_<TermsReport>(m, "Terms",
                           "Every modular term for one (q, q̇, u), as `reldyn terms` prints them "
                           "(docs/cli.md); relative quantities are in {2}, the tip frame of arm A.")
-      .def_readonly("p_rel", &TermsResult::p_rel, "2p3 (3,): tip of B in tip of A.")
-      .def_readonly("R_rel", &TermsResult::R_rel, "2R3 (3 x 3).")
-      .def_readonly("J_R", &TermsResult::J_R, "Relative Jacobian J_R (6 x n), eq. (1).")
-      .def_readonly("J_R_identity_wrench", &TermsResult::J_R_identity_wrench, "J'_R (6 x n): Ψ = I.")
-      .def_readonly("Jdot_qdot_R", &TermsResult::Jdot_qdot_R, "J̇_R q̇ (6,).")
-      .def_readonly("Jdot_qdot_R_identity_wrench", &TermsResult::Jdot_qdot_R_identity_wrench,
+      .def_readonly("p_rel", &TermsReport::p_rel, "2p3 (3,): tip of B in tip of A.")
+      .def_readonly("R_rel", &TermsReport::R_rel, "2R3 (3 x 3).")
+      .def_readonly("J_R", &TermsReport::J_R, "Relative Jacobian J_R (6 x n), eq. (1).")
+      .def_readonly("J_R_identity_wrench", &TermsReport::J_R_identity_wrench, "J'_R (6 x n): Ψ = I.")
+      .def_readonly("Jdot_qdot_R", &TermsReport::Jdot_qdot_R, "J̇_R q̇ (6,).")
+      .def_readonly("Jdot_qdot_R_identity_wrench", &TermsReport::Jdot_qdot_R_identity_wrench,
                     "J̇'_R q̇ (6,).")
-      .def_readonly("Lambda_R", &TermsResult::Lambda_R,
+      .def_readonly("Lambda_R", &TermsReport::Lambda_R,
                     "Relative inertia (J_R A_T⁻¹ J_Rᵀ)⁻¹ (6 x 6; kg, kg·m, kg·m²), exact unless the "
                     "singularity handling regularised it (see regularised); None where singular.")
-      .def_readonly("Lambda_R_paper", &TermsResult::Lambda_R_paper, "The paper's eq. (17) (6 x 6).")
-      .def_readonly("Jbar_R", &TermsResult::Jbar_R, "Dynamically consistent inverse A_T⁻¹ J_Rᵀ Λ_R (n x 6); None where singular.")
-      .def_readonly("null_space", &TermsResult::null_space,
+      .def_readonly("Lambda_R_paper", &TermsReport::Lambda_R_paper, "The paper's eq. (17) (6 x 6).")
+      .def_readonly("Jbar_R", &TermsReport::Jbar_R, "Dynamically consistent inverse A_T⁻¹ J_Rᵀ Λ_R (n x 6); None where singular.")
+      .def_readonly("null_space", &TermsReport::null_space,
                     "Nᵀ = I − J_Rᵀ J̄_Rᵀ (n x n): torques through it cause no relative acceleration; None "
                     "where singular.")
-      .def_readonly("tau", &TermsResult::tau, "Eq. (6) torque for u, τ0 = 0 (n,), N·m, with this Lambda_R; None where singular.")
-      .def_readonly("condition_number", &TermsResult::condition_number,
+      .def_readonly("tau", &TermsReport::tau, "Eq. (6) torque for u, τ0 = 0 (n,), N·m, with this Lambda_R; None where singular.")
+      .def_readonly("condition_number", &TermsReport::condition_number,
                     "‖Λ_R⁻¹‖₁ ‖Λ_R‖₁ of the model's own, unregularised Λ_R⁻¹ = J_R A_T⁻¹ J_Rᵀ (dimensionless; "
                     "4.5e15 = 1/ε where Λ_R⁻¹ is numerically singular). Not in the CLI's JSON.")
-      .def_readonly("singular", &TermsResult::singular,
+      .def_readonly("singular", &TermsReport::singular,
                     "True where J_R has lost rank (Λ_R⁻¹ numerically singular): with singularity=\"none\" "
                     "Lambda_R, Jbar_R, null_space and tau are then None, as `reldyn terms` prints null.")
-      .def_readonly("regularised", &TermsResult::regularised,
+      .def_readonly("regularised", &TermsReport::regularised,
                     "True when the singularity handling changed Lambda_R (always for \"damped\"; for "
                     "\"clamp\" only where an eigenvalue of Λ_R⁻¹ is below min_eigenvalue). Not in the CLI's JSON.")
-      .def_readonly("A", &TermsResult::A, "Arm A's terms (reference arm), in its base {1}.")
-      .def_readonly("B", &TermsResult::B, "Arm B's terms (tool arm), in its base {4}.")
+      .def_readonly("A", &TermsReport::A, "Arm A's terms (reference arm), in its base {1}.")
+      .def_readonly("B", &TermsReport::B, "Arm B's terms (tool arm), in its base {4}.")
       .def("to_dict", &terms_dict, "The CLI's JSON object (same keys, arms under 'arms'), arrays as numpy.");
 
   py::class_<PyDualArm>(m, "DualArm", R"doc(A dual arm from a setup file: two stand-alone arm models and their mounting.
@@ -387,9 +307,9 @@ equals terms(q, dq, u, singularity=..., min_eigenvalue=...).tau.)doc")
                              "Gravity in arm A's base frame (3,), m/s².")
       .def_property_readonly("gravity_B", [](const PyDualArm& d) { return d.dual_arm().arm_B().gravity(); },
                              "Gravity in arm B's base frame (3,), m/s².")
-      .def_property_readonly("joint_names", [](const PyDualArm& d) { return joint_names(d.dual_arm()); },
+      .def_property_readonly("joint_names", [](const PyDualArm& d) { return joint_names(d.dual_arm(), false); },
                              "Joint names, arm A's then arm B's.")
-      .def_property_readonly("limits", [](const PyDualArm& d) { return joint_limits(d.dual_arm()); },
+      .def_property_readonly("limits", [](const PyDualArm& d) { return limits_dict(d.dual_arm()); },
                              "Joint limits from the URDFs: dict of (n,) arrays lower, upper (rad), "
                              "velocity (rad/s), effort (N·m).")
       .def("__repr__", [](const PyDualArm& d) {

@@ -9,8 +9,9 @@
 
 #include "bindings.hpp"
 #include "reldyn/core/error.hpp"
-#include "reldyn/sim/metrics.hpp"
-#include "reldyn/sim/run_log.hpp"
+#include "reldyn/experiment/metrics.hpp"
+#include "reldyn/experiment/run_log.hpp"
+#include "reldyn/sim/runner.hpp"
 
 namespace py = pybind11;
 
@@ -28,17 +29,17 @@ py::object metric_object(const std::map<std::string, double>& group) {
   return std::move(d);
 }
 
-// A run's metrics: the same list as `reldyn sim`'s metrics.json (sim::run_metrics).
-py::dict metrics_dict(const sim::Scenario& s, const sim::RunResult& r) {
+// A run's metrics: the same list as `reldyn sim`'s metrics.json (experiment::run_metrics).
+py::dict metrics_dict(const experiment::Scenario& s, const experiment::RunResult& r) {
   py::dict d;
-  for (const auto& [key, value] : sim::run_metrics(s, r)) {
+  for (const auto& [key, value] : experiment::run_metrics(s, r)) {
     std::visit([&d, &key = key](const auto& v) { d[py::str(key)] = metric_object(v); }, value);
   }
   return d;
 }
 
 // The run's log, {column: (T,) array}.
-py::dict log_dict(const sim::MemoryLog& log) {
+py::dict log_dict(const experiment::MemoryLog& log) {
   py::dict out;
   for (std::size_t i = 0; i < log.names().size(); ++i) {
     const std::vector<double>& c = log.columns()[i];
@@ -49,14 +50,14 @@ py::dict log_dict(const sim::MemoryLog& log) {
 
 py::tuple run_scenario(const std::string& path, const std::optional<std::string>& run,
                        const std::optional<double>& duration) {
-  sim::Scenario s = sim::load_scenario(path);
-  if (duration) sim::set_duration(s, *duration);  // as `reldyn sim --duration`
-  const sim::RunSpec& spec = run ? sim::find_run(s, *run) : s.runs.front();
-  sim::MemoryLog log;
+  experiment::Scenario s = experiment::load_scenario(path);
+  if (duration) experiment::set_duration(s, *duration);  // as `reldyn sim --duration`
+  const experiment::RunSpec& spec = run ? experiment::find_run(s, *run) : s.runs.front();
+  experiment::MemoryLog log;
   sim::RunOptions options;
   options.log = &log;
   options.snapshots = 0;
-  sim::RunResult result;
+  experiment::RunResult result;
   {
     py::gil_scoped_release unlocked;  // a run takes seconds; let other Python threads go on
     result = sim::run_scenario_run(s, spec, options);
@@ -66,7 +67,7 @@ py::tuple run_scenario(const std::string& path, const std::optional<std::string>
 
 std::vector<std::string> scenario_runs(const std::string& path) {
   std::vector<std::string> names;
-  for (const auto& r : sim::load_scenario(path).runs) names.push_back(r.name);
+  for (const auto& r : experiment::load_scenario(path).runs) names.push_back(r.name);
   return names;
 }
 

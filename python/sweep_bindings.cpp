@@ -4,7 +4,7 @@
 
 #include "bindings.hpp"
 #include "reldyn/core/error.hpp"
-#include "reldyn/sim/sweep_run.hpp"
+#include "reldyn/sweep/sweep_run.hpp"
 
 namespace py = pybind11;
 
@@ -12,7 +12,7 @@ namespace reldyn::python {
 
 namespace {
 
-// Records cross as JSON text (reldyn/sim/sweep_run.hpp) and are dicts on the Python side.
+// Records cross as JSON text (reldyn/sweep/sweep_run.hpp) and are dicts on the Python side.
 py::object from_json(const std::string& text) { return py::module_::import("json").attr("loads")(text); }
 std::string to_json(const py::dict& record) {
   return py::module_::import("json").attr("dumps")(record, py::arg("allow_nan") = false).cast<std::string>();

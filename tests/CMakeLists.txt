@@ -23,8 +23,8 @@ target_include_directories(test_non_modular PRIVATE ${orocos_kdl_INCLUDE_DIRS})
 reldyn_add_test(test_setup SOURCES test_setup.cpp LIBS reldyn_backends)
 reldyn_add_test(test_gravity_hold SOURCES test_gravity_hold.cpp LIBS reldyn_backends mujoco::mujoco)
 reldyn_add_test(test_fast_arm SOURCES test_fast_arm.cpp LIBS reldyn_fast reldyn_kdl)
-reldyn_add_test(test_two_lanes SOURCES test_two_lanes.cpp LIBS reldyn_core)
-reldyn_add_test(test_kernel_clone SOURCES test_kernel_clone.cpp LIBS reldyn_core)
+reldyn_add_test(test_two_lanes SOURCES test_two_lanes.cpp LIBS reldyn_core_internal)
+reldyn_add_test(test_kernel_clone SOURCES test_kernel_clone.cpp LIBS reldyn_core_internal)
 reldyn_add_test(test_no_allocation SOURCES test_no_allocation.cpp
   LIBS reldyn_bench reldyn_allocation_counter)
 # The optimised control cycle against a straightforward implementation of its equations.
@@ -69,7 +69,7 @@ reldyn_add_test(test_bad_models SOURCES test_bad_models.cpp
   LIBS reldyn_backends reldyn_urdf reldyn_kdl reldyn_mujoco reldyn_fast)
 # Sensor faults, strict scenario schema and a reduced soak run (RELDYN_SOAK_S=600 for the full one).
 reldyn_add_test(test_reliability_sim SOURCES test_reliability_sim.cpp
-  LIBS reldyn_sim reldyn_control yaml-cpp)
+  LIBS reldyn_sim reldyn_sweep reldyn_control yaml-cpp)
 # The controller's F/T signal path, its settings table and the enum names table.
 reldyn_add_test(test_controller_settings SOURCES test_controller_settings.cpp LIBS reldyn_control reldyn_backends)
 # The plant's drive train and robot controller against closed-form single-joint responses.
@@ -88,14 +88,18 @@ reldyn_add_test(test_robot_io
 reldyn_add_test(test_vision SOURCES test_vision.cpp LIBS reldyn_vision)
 reldyn_add_test(test_rgbd_camera SOURCES test_rgbd_sensor.cpp test_rgbd_camera.cpp
   LIBS reldyn_sim reldyn_vision mujoco::mujoco)
-target_include_directories(test_rgbd_camera PRIVATE ${PROJECT_SOURCE_DIR}/src/sim)
+target_include_directories(test_rgbd_camera PRIVATE ${PROJECT_SOURCE_DIR}/src/plant)
 
 # The robot loop (docs/robot.md) against scripted KRCs and a scripted sensor on 127.0.0.1, its
 # configuration loader, and the plant's per-arm commands the emulator relies on.
 reldyn_add_test(test_robot_loop
   SOURCES robot/test_robot_loop.cpp robot/test_robot_config.cpp robot/test_plant_arm_command.cpp
-  LIBS reldyn_robot reldyn_sim reldyn_allocation_counter)
+  LIBS reldyn_robot_loop reldyn_sim reldyn_experiment reldyn_allocation_counter)
 target_include_directories(test_robot_loop PRIVATE ${PROJECT_SOURCE_DIR}/src/robot_loop)
+# reldyn-robot and the libraries behind it link no simulator, MuJoCo, GL or OpenCV (ldd).
+add_test(NAME robot_links COMMAND /usr/bin/python3 -m pytest -q ${CMAKE_CURRENT_SOURCE_DIR}/robot/test_robot_links.py
+  WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
+set_tests_properties(robot_links PROPERTIES ENVIRONMENT "RELDYN_ROBOT_CLI=$<TARGET_FILE:reldyn_robot_cli>")
 # `reldyn robot` against `reldyn emulate` on 127.0.0.1, end to end (about a minute; timing-sensitive,
 # so alone: RUN_SERIAL). RELDYN_E2E_S=20 runs the issue's full 20 s comparison.
 add_test(NAME robot_emulated COMMAND /usr/bin/python3 -m pytest -q ${CMAKE_CURRENT_SOURCE_DIR}/robot/test_emulated_robot.py
@@ -110,9 +114,9 @@ target_include_directories(test_task_sequencer PRIVATE ${PROJECT_SOURCE_DIR}/ben
 # Experiment 1 from the stand in the simulator: the sequence to wiping (one bounded run), perception
 # failure holds the arms, the scenario's sections are strict (rendering tests skip without EGL).
 reldyn_add_test(test_vision_task SOURCES test_vision_task.cpp LIBS reldyn_sim)
-target_include_directories(test_vision_task PRIVATE ${PROJECT_SOURCE_DIR}/src/sim)
+target_include_directories(test_vision_task PRIVATE ${PROJECT_SOURCE_DIR}/src/plant)
 
-# The kernels' clones (include/reldyn/core/kernel_clones.hpp) that this machine's CPU would not
+# The kernels' clones (src/core/kernel_clones.hpp) that this machine's CPU would not
 # pick: the kernels' tests again under qemu's user-mode emulation of a Haswell (AVX2, FMA, no
 # AVX-512: the x86-64-v3 clone) and of a Westmere (SSE4.2, no AVX: the baseline clone). qemu-user
 # is in scripts/install-deps.sh; without it these tests are not defined.

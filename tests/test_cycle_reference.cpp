@@ -1,6 +1,6 @@
 // The control cycle (HybridController::step, fast backend) against a straightforward
 // implementation of the same equations written here from hybrid_controller.hpp and
-// docs/relative-dynamics.md: dense matrices, the relative drift from its time derivative,
+// docs/relative-dynamics.md#one-control-cycle: dense matrices, the relative drift from its time derivative,
 // Λ_R = (J A_T⁻¹ Jᵀ)⁻¹ by Eigen's LLT and inverse, the explicit projector Nᵀ = I − Jᵀ Λ J A_T⁻¹,
 // the payload as one more rigid body. The library shares factorisations, fuses products and
 // skips zeros; this reference does none of that, so the two agree only if the optimised cycle

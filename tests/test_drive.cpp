@@ -11,7 +11,7 @@
 #include <unistd.h>
 
 #include "reldyn/core/error.hpp"
-#include "reldyn/sim/plant.hpp"
+#include "reldyn/plant/plant.hpp"
 #include "test_support.hpp"
 
 namespace reldyn {
@@ -42,8 +42,8 @@ std::string one_joint_setup(const std::string& drive) {
   return (dir / "setup.yaml").string();
 }
 
-sim::PlantOptions drive_options(double timestep = 1e-4) {
-  sim::PlantOptions o;
+experiment::PlantOptions drive_options(double timestep = 1e-4) {
+  experiment::PlantOptions o;
   o.timestep = timestep;
   o.sensor_body = o.tool_geom_link = "tip";
   o.drive = true;
@@ -56,7 +56,7 @@ sim::PlantOptions drive_options(double timestep = 1e-4) {
 struct OneJoint {
   sim::Plant plant;
   VectorX q = VectorX::Zero(2), dq = VectorX::Zero(2);
-  OneJoint(const std::string& drive, const sim::PlantOptions& o) : plant(load_dual_arm_setup(one_joint_setup(drive)), o) {
+  OneJoint(const std::string& drive, const experiment::PlantOptions& o) : plant(load_dual_arm_setup(one_joint_setup(drive)), o) {
     plant.set_state(q, dq);
     plant.hold_still();
   }
@@ -140,7 +140,7 @@ TEST(Drive, TorqueLoopMakesTheRotorLookLighter) {
 }
 
 TEST(Drive, CommandsActAfterTheLatency) {
-  sim::PlantOptions o = drive_options(1e-3);
+  experiment::PlantOptions o = drive_options(1e-3);
   o.robot_controller.latency_cycles = 2;
   OneJoint j("{armature: 0.1}", o);
   VectorX torque(2);
@@ -156,7 +156,7 @@ TEST(Drive, CommandsActAfterTheLatency) {
 // link inertia the KRC knows) on a rigid joint without armature: q(t) − q_cmd decays as
 // (1 + ω t) e^{−ω t}, ω = sqrt(K / I).
 TEST(Drive, KrcJointImpedanceIsACriticallyDampedSpring) {
-  sim::PlantOptions o = drive_options(1e-4);
+  experiment::PlantOptions o = drive_options(1e-4);
   o.robot_controller.stiffness = 20.0;
   o.robot_controller.damping = 1.0;
   o.robot_controller.command_start = true;
@@ -180,7 +180,7 @@ TEST(Drive, KrcJointImpedanceIsACriticallyDampedSpring) {
 // With its gravity compensation the KRC holds a dual LWR 4+ (drive profile) still with no command.
 TEST(Drive, KrcGravityCompensationHoldsTheArms) {
   const DualArmSetup setup = load_dual_arm_setup(testing::reference_setup());
-  sim::PlantOptions o;
+  experiment::PlantOptions o;
   o.timestep = 5e-4;
   o.drive = true;
   sim::Plant plant(setup, o);

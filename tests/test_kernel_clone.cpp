@@ -1,4 +1,4 @@
-// Which clone of the control cycle's kernels runs (include/reldyn/core/kernel_clones.hpp). ctest
+// Which clone of the control cycle's kernels runs (src/core/kernel_clones.hpp). ctest
 // runs this natively and again under qemu's emulation of two older CPUs, with
 // RELDYN_EXPECTED_KERNEL_CLONE naming the clone each must pick (x86-64-v3 for a Haswell, x86-64
 // for a Westmere): the runs of the kernels' tests under the same emulations then test those
@@ -9,7 +9,7 @@
 #include <string>
 
 #include "reldyn/core/build_info.hpp"
-#include "reldyn/core/kernel_clones.hpp"
+#include "core/kernel_clones.hpp"
 
 namespace reldyn {
 namespace {

@@ -18,7 +18,7 @@
 #include "reldyn/core/error.hpp"
 #include "reldyn/backends/arm_backend.hpp"
 #include "reldyn/sim/runner.hpp"
-#include "reldyn/sim/run_log.hpp"
+#include "reldyn/experiment/run_log.hpp"
 #include "test_support.hpp"
 
 namespace reldyn::testing {
@@ -152,7 +152,7 @@ void expect_scenario_error(const std::function<void(YAML::Node&)>& change, const
   SCOPED_TRACE(name);
   const std::string path = scenario_with(change, name);
   try {
-    sim::load_scenario(path);
+    experiment::load_scenario(path);
     ADD_FAILURE() << "no reldyn::Error";
   } catch (const Error& e) {
     const std::string message = e.what();
@@ -163,7 +163,7 @@ void expect_scenario_error(const std::function<void(YAML::Node&)>& change, const
 }
 
 TEST(ScenarioSchema, TheUnchangedScenarioLoads) {
-  const sim::Scenario s = sim::load_scenario(scenario_with([](YAML::Node&) {}, "unchanged"));
+  const experiment::Scenario s = experiment::load_scenario(scenario_with([](YAML::Node&) {}, "unchanged"));
   EXPECT_EQ(s.name, "chain_cleaning");
   EXPECT_FALSE(s.runs.empty());
 }
@@ -173,7 +173,7 @@ TEST(ScenarioSchema, TheUnchangedScenarioLoads) {
 TEST(ScenarioSchema, MalformedYamlIsOneLine) {
   const std::string path = source_path("tests/fuzz/corpus/scenario/regression-escape-in-yaml-error.yaml");
   try {
-    sim::load_scenario(path);
+    experiment::load_scenario(path);
     ADD_FAILURE() << "no reldyn::Error";
   } catch (const Error& e) {
     EXPECT_EQ(std::string(e.what()).find('\n'), std::string::npos) << e.what();
@@ -243,19 +243,19 @@ long resident_kb() {
 TEST(Soak, ChainCleaningUnderRandomDisturbances) {
   const char* env = std::getenv("RELDYN_SOAK_S");
   const double duration = env ? std::atof(env) : 12.0;
-  sim::Scenario s = sim::load_scenario(source_path("scenarios/chain_cleaning.yaml"));
+  experiment::Scenario s = experiment::load_scenario(source_path("scenarios/chain_cleaning.yaml"));
   s.duration_s = duration;
   s.settle_s = 3.0;
   std::mt19937 rng(2026);
   std::uniform_real_distribution<double> unit(-1, 1), period(4, 15);
-  sim::DisturbanceSpec d;
+  experiment::DisturbanceSpec d;
   d.name = "random";
   d.attractor = true;
   d.stiffness = 300;
   d.damping = 40;
   d.start_s = 1.0;
   for (int i = 0; i < 4; ++i) {
-    sim::AttractorComponent c;
+    experiment::AttractorComponent c;
     c.axis = Vector3(unit(rng), unit(rng), 0.5 * unit(rng)).normalized();
     c.amplitude = 0.04 + 0.04 * std::abs(unit(rng));
     c.period_s = period(rng);
@@ -267,21 +267,21 @@ TEST(Soak, ChainCleaningUnderRandomDisturbances) {
   d.push_start_s = 2.0;
   d.push_period_s = period(rng);
   s.disturbances["random"] = d;
-  sim::RunSpec run;
+  experiment::RunSpec run;
   run.name = "soak";
   run.configuration = "default";
   run.disturbance = "random";
   run.rate_hz = 125;
   sim::RunOptions options;
   options.snapshots = 0;
-  sim::MemoryLog log;
+  experiment::MemoryLog log;
   options.log = &log;
   long rss_quarter = 0, rss_end = 0;
   options.progress = [&](double f) {
     if (rss_quarter == 0 && f >= 0.25) rss_quarter = resident_kb();
     rss_end = resident_kb();
   };
-  const sim::RunResult r = sim::run_scenario_run(s, run, options);
+  const experiment::RunResult r = sim::run_scenario_run(s, run, options);
   ASSERT_FALSE(r.diverged) << r.failure;
   EXPECT_GE(r.contact_fraction, 0.95);
   EXPECT_LT(r.max_torque_ratio, 1.0 + 1e-12);
@@ -323,12 +323,12 @@ TEST(Soak, ChainCleaningUnderRandomDisturbances) {
 // contact. With unified_projected, whose motion gain is
 // (Λ⁻¹)_ΩΩ Λ_ΩΩ ≈ 5.6 while the sponge is off the chain, the same case diverges.
 TEST(Delay, ChainCleaningSurvivesTwoCyclesAt125Hz) {
-  sim::Scenario s = sim::load_scenario(source_path("scenarios/chain_cleaning.yaml"));
+  experiment::Scenario s = experiment::load_scenario(source_path("scenarios/chain_cleaning.yaml"));
   s.duration_s = 3.0;
   s.settle_s = 1.5;
   s.sensor.delay_cycles = 2;
   s.plant.drive = false;  // the robustness sweep's ideal plant (the drive train adds a command latency)
-  sim::RunSpec run;
+  experiment::RunSpec run;
   run.name = "delay";
   run.configuration = "default_ideal";
   run.disturbance = "none";
@@ -336,13 +336,13 @@ TEST(Delay, ChainCleaningSurvivesTwoCyclesAt125Hz) {
   sim::RunOptions options;
   options.snapshots = 0;
   ASSERT_EQ(s.configurations.at("default_ideal").config.force_law, ForceLaw::unified);
-  const sim::RunResult r = sim::run_scenario_run(s, run, options);
+  const experiment::RunResult r = sim::run_scenario_run(s, run, options);
   ASSERT_FALSE(r.diverged) << r.failure;
   EXPECT_GE(r.contact_fraction, 0.95);
   EXPECT_LT(r.force_rms_error, 0.5);
 
   s.configurations.at("default_ideal").config.force_law = ForceLaw::unified_projected;
-  const sim::RunResult projected = sim::run_scenario_run(s, run, options);
+  const experiment::RunResult projected = sim::run_scenario_run(s, run, options);
   EXPECT_TRUE(projected.diverged) << "unified_projected now survives 2 cycles of delay: update docs/reliability.md";
 }
 

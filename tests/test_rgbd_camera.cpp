@@ -24,7 +24,7 @@ using testing::VisionScene;
 #define REQUIRE_GL() \
   if (!sim::headless_gl_error().empty()) GTEST_SKIP() << "skipped: " << sim::headless_gl_error()
 
-vision::RgbdFrame capture(const LoadedScene& loaded, const sim::StructuredLightNoise& noise, std::uint64_t seed, int width = 640,
+vision::RgbdFrame capture(const LoadedScene& loaded, const experiment::StructuredLightNoise& noise, std::uint64_t seed, int width = 640,
                           int height = 480) {
   sim::RgbdCameraOptions options;
   options.camera = "rgbd";
@@ -38,8 +38,8 @@ vision::RgbdFrame capture(const LoadedScene& loaded, const sim::StructuredLightN
   return frame;
 }
 
-sim::StructuredLightNoise no_noise() {
-  sim::StructuredLightNoise n;
+experiment::StructuredLightNoise no_noise() {
+  experiment::StructuredLightNoise n;
   n.enabled = false;
   return n;
 }
@@ -158,7 +158,7 @@ TEST(RgbdCamera, NoHeadlessOpenGlIsAClearError) {
 // dropout leaves too little depth on the foam.
 TEST(FoamSpots, EachSpotWithin10mmOverSeedsPosesAndNoiseModels) {
   REQUIRE_GL();
-  sim::StructuredLightNoise nguyen, khoshelham, pessimistic;
+  experiment::StructuredLightNoise nguyen, khoshelham, pessimistic;
   khoshelham.sigma_0 = 0.0;
   khoshelham.sigma_k = 1.425e-3;
   khoshelham.z_0 = 0.0;
@@ -170,7 +170,7 @@ TEST(FoamSpots, EachSpotWithin10mmOverSeedsPosesAndNoiseModels) {
   pessimistic.edge_jump = 0.005;
   pessimistic.max_incidence_deg = 70.0;
   pessimistic.colour_sigma = 4.0;
-  const std::pair<const char*, sim::StructuredLightNoise> models[] = {
+  const std::pair<const char*, experiment::StructuredLightNoise> models[] = {
       {"Nguyen 2012", nguyen}, {"Khoshelham 2012", khoshelham}, {"pessimistic", pessimistic}};
   const double distances[] = {0.8, 1.0, 1.2}, tilts[] = {30.0, 45.0, 60.0}, azimuths[] = {-90.0, -60.0};
   double worst[3] = {0, 0, 0}, sum[3] = {0, 0, 0};
@@ -203,7 +203,7 @@ TEST(FoamSpots, EachSpotWithin10mmOverSeedsPosesAndNoiseModels) {
 
 std::string error_of(const VisionScene& scene) {
   const LoadedScene loaded(scene.mjcf());
-  const vision::FoamSpots spots = vision::find_foam_spots(capture(loaded, sim::StructuredLightNoise{}, 1), chain_config());
+  const vision::FoamSpots spots = vision::find_foam_spots(capture(loaded, experiment::StructuredLightNoise{}, 1), chain_config());
   EXPECT_FALSE(spots.ok());
   std::printf("%s\n", spots.error.c_str());
   return spots.error;
@@ -265,14 +265,14 @@ TEST(FoamSpots, ExampleFigures) {
   VisionScene scene = chain_scene(3);
   scene.place_camera(1.0, 45.0, -75.0);
   const LoadedScene loaded(scene.mjcf());
-  const vision::RgbdFrame frame = capture(loaded, sim::StructuredLightNoise{}, 3);
+  const vision::RgbdFrame frame = capture(loaded, experiment::StructuredLightNoise{}, 3);
   const vision::FoamSpots spots = vision::find_foam_spots(frame, chain_config());
   ASSERT_TRUE(spots.ok()) << spots.error;
   vision::save_detection_image(frame, spots, (dir / "vision_detections.png").string());
   vision::save_depth_image(frame, spots, 0.8, 1.4, (dir / "vision_depth.png").string());
   scene.extra_bodies = occluder(scene, scene.markers[1].spot, 0.03);
   const LoadedScene occluded(scene.mjcf());
-  const vision::RgbdFrame blocked = capture(occluded, sim::StructuredLightNoise{}, 3);
+  const vision::RgbdFrame blocked = capture(occluded, experiment::StructuredLightNoise{}, 3);
   vision::save_detection_image(blocked, vision::find_foam_spots(blocked, chain_config()), (dir / "vision_occluded.png").string());
   for (const char* name : {"vision_detections.png", "vision_depth.png", "vision_occluded.png"})
     EXPECT_GT(std::filesystem::file_size(dir / name), 10000u) << name;

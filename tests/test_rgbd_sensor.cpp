@@ -1,4 +1,4 @@
-// The structured-light noise model (reldyn/sim/rgbd_sensor.hpp) on synthetic depth images, and
+// The structured-light noise model (reldyn/plant/rgbd_sensor.hpp) on synthetic depth images, and
 // the foam-marker builder: statistics against the published model, invalid pixels, seeding.
 #include <gtest/gtest.h>
 
@@ -7,10 +7,13 @@
 #include <functional>
 
 #include "reldyn/core/error.hpp"
-#include "reldyn/sim/foam_marker.hpp"
-#include "reldyn/sim/rgbd_sensor.hpp"
+#include "reldyn/experiment/foam_marker.hpp"
+#include "foam_marker_geoms.hpp"
+#include "reldyn/plant/rgbd_sensor.hpp"
 
 namespace reldyn::sim {
+
+using namespace reldyn::experiment;  // the scenario's types
 namespace {
 
 using vision::RgbdFrame;

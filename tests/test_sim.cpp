@@ -5,12 +5,13 @@
 #include <fstream>
 #include <random>
 
-#include "reldyn/sim/scenario.hpp"
+#include "reldyn/experiment/scenario.hpp"
 
 #include "reldyn/backends/arm_backend.hpp"
 #include "reldyn/core/error.hpp"
 #include "reldyn/sim/runner.hpp"
-#include "reldyn/sim/run_log.hpp"
+#include "reldyn/plant/plant.hpp"
+#include "reldyn/experiment/run_log.hpp"
 #include "test_support.hpp"
 
 namespace reldyn {
@@ -22,7 +23,7 @@ using testing::source_path;
 
 TEST(Plant, PerArmInertiaAndGravityEqualTheControllersModels) {
   const DualArmSetup setup = load_dual_arm_setup(reference_setup());
-  sim::Plant plant(setup, sim::PlantOptions{});  // no task objects: no mismatch
+  sim::Plant plant(setup, experiment::PlantOptions{});  // no task objects: no mismatch
   DualArm arm = make_dual_arm(setup);
   std::mt19937 rng(3);
   for (int k = 0; k < 5; ++k) {
@@ -50,7 +51,7 @@ TEST(Plant, PerArmInertiaAndGravityEqualTheControllersModels) {
 
 TEST(Plant, SensorReadsTheToolWeightAtRest) {
   const DualArmSetup setup = load_dual_arm_setup(reference_setup());
-  sim::Plant plant(setup, sim::PlantOptions{});
+  sim::Plant plant(setup, experiment::PlantOptions{});
   VectorX q(14);
   q << 0.3, 0.5, 0.1, -1.2, 0.2, 0.7, 0.1, -0.3, 0.6, -0.1, -1.0, 0.1, 0.5, 0.2;
   plant.set_state(q, VectorX::Zero(14));
@@ -64,7 +65,7 @@ TEST(Plant, SensorReadsTheToolWeightAtRest) {
 
 TEST(Scenario, UnknownKeysAreErrors) {
   const std::string good = source_path("scenarios/chain_cleaning.yaml");
-  EXPECT_NO_THROW(sim::load_scenario(good));
+  EXPECT_NO_THROW(experiment::load_scenario(good));
   std::ifstream in(good);
   std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
   text.replace(text.find("settle_s:"), 9, "settle_x:");
@@ -72,7 +73,7 @@ TEST(Scenario, UnknownKeysAreErrors) {
   std::ofstream(bad) << text;
   // The copy's relative setup path does not resolve from TempDir, but the key error comes first.
   try {
-    sim::load_scenario(bad);
+    experiment::load_scenario(bad);
     FAIL() << "no error";
   } catch (const Error& e) {
     EXPECT_NE(std::string(e.what()).find("settle_x"), std::string::npos) << e.what();
@@ -80,14 +81,14 @@ TEST(Scenario, UnknownKeysAreErrors) {
 }
 
 TEST(Runner, ShortChainCleaningRunHoldsTheForce) {
-  sim::Scenario s = sim::load_scenario(source_path("scenarios/chain_cleaning.yaml"));
+  experiment::Scenario s = experiment::load_scenario(source_path("scenarios/chain_cleaning.yaml"));
   s.duration_s = 3.0;
   s.settle_s = 1.5;
-  sim::RunSpec run = s.runs.front();  // default, 125 Hz, no disturbance
+  experiment::RunSpec run = s.runs.front();  // default, 125 Hz, no disturbance
   ASSERT_EQ(run.rate_hz, 125.0);
   sim::RunOptions o;
   o.snapshots = 0;
-  const sim::RunResult r = sim::run_scenario_run(s, run, o);
+  const experiment::RunResult r = sim::run_scenario_run(s, run, o);
   EXPECT_FALSE(r.diverged) << r.failure;
   EXPECT_NEAR(r.force_mean, 10.0, 0.5);
   EXPECT_GT(r.contact_fraction, 0.99);
@@ -96,14 +97,14 @@ TEST(Runner, ShortChainCleaningRunHoldsTheForce) {
 }
 
 TEST(Runner, ShortCabinetDoorsRunStaysInContact) {  // Experiment 2 smoke test (~0.1 s of CPU)
-  sim::Scenario s = sim::load_scenario(source_path("scenarios/cabinet_doors.yaml"));
+  experiment::Scenario s = experiment::load_scenario(source_path("scenarios/cabinet_doors.yaml"));
   s.duration_s = 2.0;
   s.settle_s = 1.2;
-  sim::RunSpec run = s.runs.front();  // default, J_R, 125 Hz
+  experiment::RunSpec run = s.runs.front();  // default, J_R, 125 Hz
   ASSERT_EQ(run.rate_hz, 125.0);
   sim::RunOptions o;
   o.snapshots = 0;
-  const sim::RunResult r = sim::run_scenario_run(s, run, o);
+  const experiment::RunResult r = sim::run_scenario_run(s, run, o);
   EXPECT_FALSE(r.diverged) << r.failure;
   EXPECT_GT(r.contact_fraction, 0.98);
   EXPECT_LT(r.force_mean, -10.0);  // pressing on door B (tool on door: −y of {2})
@@ -120,7 +121,7 @@ namespace {
 // joint names and limits from the arm descriptions, and its per-arm dynamics are the models'.
 TEST(Plant, SizedFromTheSetupForDifferentArms) {
   const DualArmSetup setup = load_dual_arm_setup(testing::source_path("models/lwr4_ur5_sponge.yaml"));
-  sim::Plant plant(setup, sim::PlantOptions{});
+  sim::Plant plant(setup, experiment::PlantOptions{});
   DualArm arm = make_dual_arm(setup);
   ASSERT_EQ(plant.dof(), 13);
   ASSERT_EQ(plant.dof_A(), 7);
@@ -143,12 +144,12 @@ TEST(Plant, SizedFromTheSetupForDifferentArms) {
 // Experiment 1 with the UR5 wiping (scenarios/chain_cleaning_lwr4_ur5.yaml), 1 kHz: the task's
 // targets after a short run (the full runs are in make run).
 TEST(Runner, ChainCleaningWithAUr5HoldsTheForce) {
-  sim::Scenario s = sim::load_scenario(testing::source_path("scenarios/chain_cleaning_lwr4_ur5.yaml"));
-  sim::set_duration(s, 2.5);
+  experiment::Scenario s = experiment::load_scenario(testing::source_path("scenarios/chain_cleaning_lwr4_ur5.yaml"));
+  experiment::set_duration(s, 2.5);
   s.settle_s = 1.5;
   sim::RunOptions o;
   o.snapshots = 0;
-  const sim::RunResult r = sim::run_scenario_run(s, sim::find_run(s, "default_1khz_1000hz_none"), o);
+  const experiment::RunResult r = sim::run_scenario_run(s, experiment::find_run(s, "default_1khz_1000hz_none"), o);
   EXPECT_FALSE(r.diverged) << r.failure;
   EXPECT_NEAR(r.force_mean, 10.0, 0.5);
   EXPECT_LT(r.force_rms_error, 1.0);

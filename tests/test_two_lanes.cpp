@@ -1,4 +1,4 @@
-// TwoLanes' sin_cos (include/reldyn/core/two_lanes.hpp) against libm: FastArm's rotations come
+// TwoLanes' sin_cos (src/core/two_lanes.hpp) against libm: FastArm's rotations come
 // from it, so its error is the kernel's error in every joint angle.
 #include <gtest/gtest.h>
 
@@ -6,7 +6,7 @@
 #include <limits>
 #include <random>
 
-#include "reldyn/core/two_lanes.hpp"
+#include "core/two_lanes.hpp"
 
 namespace reldyn {
 namespace {

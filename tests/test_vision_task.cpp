@@ -11,8 +11,9 @@
 #include "headless_gl.hpp"
 #include "plant_impl.hpp"
 #include "reldyn/core/error.hpp"
-#include "reldyn/sim/run_log.hpp"
+#include "reldyn/experiment/run_log.hpp"
 #include "reldyn/sim/runner.hpp"
+#include "reldyn/experiment/initial_configuration.hpp"
 #include "rgbd_camera.hpp"
 #include "test_support.hpp"
 
@@ -28,14 +29,14 @@ using testing::source_path;
 const char* const kScenario = "scenarios/chain_cleaning_vision.yaml";
 
 // A column of a run's log.
-const std::vector<double>& column(const sim::MemoryLog& log, const std::string& name) {
+const std::vector<double>& column(const experiment::MemoryLog& log, const std::string& name) {
   for (std::size_t i = 0; i < log.names().size(); ++i)
     if (log.names()[i] == name) return log.columns()[i];
   throw Error("no log column " + name);
 }
 
 // The largest distance of the logged point `name` (x, y, z columns) from where it started.
-double largest_motion(const sim::MemoryLog& log, const std::string& name) {
+double largest_motion(const experiment::MemoryLog& log, const std::string& name) {
   const auto& x = column(log, name + "_x");
   const auto& y = column(log, name + "_y");
   const auto& z = column(log, name + "_z");
@@ -49,13 +50,13 @@ double largest_motion(const sim::MemoryLog& log, const std::string& name) {
 // into the wiping (about 16 s simulated).
 TEST(VisionTask, SequenceReachesWipingWithASmallContactOnsetPeak) {
   REQUIRE_GL();
-  sim::Scenario s = sim::load_scenario(source_path(kScenario));
-  sim::set_duration(s, 16.0);
-  const sim::RunSpec& run = sim::find_run(s, "default_125hz_none");
+  experiment::Scenario s = experiment::load_scenario(source_path(kScenario));
+  experiment::set_duration(s, 16.0);
+  const experiment::RunSpec& run = experiment::find_run(s, "default_125hz_none");
   sim::RunOptions o;
   o.snapshots = 0;
-  const sim::RunResult r = sim::run_scenario_run(s, run, o);
-  const sim::SequenceResult& q = r.sequence;
+  const experiment::RunResult r = sim::run_scenario_run(s, run, o);
+  const experiment::SequenceResult& q = r.sequence;
   ASSERT_EQ(q.phase, "wiping") << r.failure;
   EXPECT_FALSE(r.diverged) << r.failure;
   EXPECT_LE(q.grip_error, 0.010);
@@ -81,20 +82,20 @@ TEST(VisionTask, SequenceReachesWipingWithASmallContactOnsetPeak) {
 // 10 mm, none refused. Frames only, no control.
 TEST(VisionTask, ScenarioPerceptionWithin10mmOverTwelveDraws) {
   REQUIRE_GL();
-  const sim::Scenario s = sim::load_scenario(source_path(kScenario));
+  const experiment::Scenario s = experiment::load_scenario(source_path(kScenario));
   const DualArmSetup setup = load_dual_arm_setup(s.setup_path);
-  const vision::FoamSpotConfig config = sim::perception_config(s);
+  const vision::FoamSpotConfig config = experiment::perception_config(s);
   double worst = 0.0, sum = 0.0;
   for (int draw = 0; draw < 12; ++draw) {
-    sim::RunSpec run = s.runs.front();
+    experiment::RunSpec run = s.runs.front();
     run.name = "draw_" + std::to_string(draw);
-    const sim::PlantOptions options = sim::vision_plant_options(s, run);
+    const experiment::PlantOptions options = experiment::vision_plant_options(s, run);
     sim::Plant plant(setup, options);
-    plant.set_state(sim::initial_configuration(s), VectorX::Zero(plant.dof()));
+    plant.set_state(experiment::initial_configuration(s), VectorX::Zero(plant.dof()));
     sim::RgbdCameraOptions camera_options;
     camera_options.camera = options.stand.camera.name;
     camera_options.noise = s.vision.camera.noise;
-    camera_options.seed = sim::run_seed(s, run);
+    camera_options.seed = experiment::run_seed(s, run);
     camera_options.hidden_geom_groups = {2};
     sim::RgbdCamera camera(sim::PlantAccess::of(plant).model, camera_options);
     vision::RgbdFrame frame;
@@ -103,7 +104,7 @@ TEST(VisionTask, ScenarioPerceptionWithin10mmOverTwelveDraws) {
     const vision::FoamSpots spots = vision::find_foam_spots(frame, config);
     ASSERT_TRUE(spots.ok()) << run.name << ": " << spots.error;
     for (int i = 0; i < 2; ++i) {
-      const double e = ((i == 0 ? spots.grip : spots.clean) - sim::marker_spot(options.stand, options.chain, i)).norm();
+      const double e = ((i == 0 ? spots.grip : spots.clean) - experiment::marker_spot(options.stand, options.chain, i)).norm();
       EXPECT_LT(e, 0.010) << run.name << (i == 0 ? " grip" : " clean");
       worst = std::max(worst, e);
       sum += e;
@@ -114,16 +115,16 @@ TEST(VisionTask, ScenarioPerceptionWithin10mmOverTwelveDraws) {
 
 TEST(VisionTask, MarkerOutOfViewIsAClearErrorAndTheArmsHoldStill) {
   REQUIRE_GL();
-  sim::Scenario s = sim::load_scenario(source_path(kScenario));
+  experiment::Scenario s = experiment::load_scenario(source_path(kScenario));
   s.vision.sequence.perceive_timeout_s = 1.0;  // 30 frames (the scenario's: 2 s)
-  sim::set_duration(s, 2.5);
+  experiment::set_duration(s, 2.5);
   s.vision.camera.pose.position.y() -= 0.45;  // the gripping marker leaves the image
-  const sim::RunSpec& run = sim::find_run(s, "default_125hz_none");
-  sim::MemoryLog log;
+  const experiment::RunSpec& run = experiment::find_run(s, "default_125hz_none");
+  experiment::MemoryLog log;
   sim::RunOptions o;
   o.snapshots = 0;
   o.log = &log;
-  const sim::RunResult r = sim::run_scenario_run(s, run, o);
+  const experiment::RunResult r = sim::run_scenario_run(s, run, o);
   EXPECT_EQ(r.sequence.phase, "failed");
   EXPECT_FALSE(r.diverged);
   EXPECT_THAT(r.failure, HasSubstr("perception: no 3 consistent detections of both markers in 1.0 s (last: foam markers: "));
@@ -150,7 +151,7 @@ std::string load_error(const std::string& from, const std::string& to) {
   const std::string path = ::testing::TempDir() + "vision_scenario.yaml";
   std::ofstream(path) << text;
   try {
-    sim::load_scenario(path);
+    experiment::load_scenario(path);
   } catch (const Error& e) {
     return e.what();
   }

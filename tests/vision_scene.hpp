@@ -12,7 +12,8 @@
 #include <vector>
 
 #include "reldyn/core/error.hpp"
-#include "reldyn/sim/foam_marker.hpp"
+#include "reldyn/experiment/foam_marker.hpp"
+#include "foam_marker_geoms.hpp"
 
 namespace reldyn::testing {
 
@@ -27,7 +28,7 @@ struct VisionScene {
   double fovy_deg = 43.0;  // Kinect v1: 57 x 43 deg at 640 x 480
   struct Marker {
     Vector3 spot;  // world, on the bar's top face
-    sim::FoamMarker shape;
+    experiment::FoamMarker shape;
   };
   std::vector<Marker> markers;
   std::string extra_bodies;  // more MJCF inside <worldbody> (occluders, test planes)
@@ -45,7 +46,7 @@ struct VisionScene {
 
   // A marker on the bar's top face at x along the bar, y across it.
   void add_marker(double x, double y, std::uint64_t seed) {
-    markers.push_back({Vector3(x, y, bar_top()), sim::random_foam_marker(sim::FoamMarkerOptions{}, seed)});
+    markers.push_back({Vector3(x, y, bar_top()), experiment::random_foam_marker(experiment::FoamMarkerOptions{}, seed)});
   }
 
   // The camera's optical frame axes (x right, y down, z forward) as columns, for a camera at

@@ -130,7 +130,7 @@ def main(argv=None):
             fail("%d cases were cancelled or interrupted on the cluster; rerun the same command to run them"
                  % cancelled)
     print(results.finish(), flush=True)
-    print("plots:   scripts/plot_sweep.py %s (in reldyn's source tree)" % args.out)
+    print("plots:   PYTHONPATH=PREFIX/share/reldyn/python /usr/bin/python3 -m reldyn_plots.sweep %s" % args.out)
 
 
 if __name__ == "__main__":

@@ -9,7 +9,7 @@
 #include <vector>
 
 #include "reldyn/core/error.hpp"
-#include "reldyn/sim/durable_file.hpp"
+#include "files/durable_file.hpp"
 
 namespace reldyn::cli {
 
@@ -100,13 +100,57 @@ void create_output_dir(const std::filesystem::path& dir) {
 }
 
 void write_file(const std::filesystem::path& path, const std::string& text) {
-  sim::write_atomically(path.string(), text);
+  write_atomically(path.string(), text);
 }
 
-void plot(const std::string& script, const std::filesystem::path& dir) {
-  const std::filesystem::path path = std::filesystem::path(RELDYN_SOURCE_DIR) / "scripts" / script;
-  const std::string cmd = "/usr/bin/python3 '" + path.string() + "' '" + dir.string() + "'";
+std::filesystem::path share_dir() {
+  std::error_code ec;
+  const std::filesystem::path exe = std::filesystem::read_symlink("/proc/self/exe", ec);
+  if (ec) throw Error("cannot find this program's own path (/proc/self/exe): " + ec.message());
+  return exe.parent_path().parent_path() / "share" / "reldyn";
+}
+
+void plot(const std::string& module, const std::filesystem::path& dir) {
+  const std::filesystem::path python = share_dir() / "python";
+  const std::string cmd = "PYTHONPATH='" + python.string() + "' /usr/bin/python3 -m reldyn_plots." + module + " '" +
+                          dir.string() + "'";
   if (std::system(cmd.c_str()) != 0) std::cerr << "reldyn: warning: plotting failed (" << cmd << ")\n";
+}
+
+namespace {
+
+constexpr int kUsageError = 2;
+
+int fail(const std::string& program, const std::string& message) {
+  std::cerr << program << ": error: " << message << "\n";
+  return kUsageError;
+}
+
+}  // namespace
+
+int run_app(const std::string& program, CLI::App& app, int argc, char** argv) {
+  if (!app.get_subcommands({}).empty() && argc > 1 && argv[1][0] != '-') {
+    bool known = false;
+    for (const auto* sub : app.get_subcommands({})) known |= sub->check_name(argv[1]);
+    if (!known) return fail(program, std::string("unknown subcommand '") + argv[1] + "' (try --help)");
+  }
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    if (e.get_exit_code() == 0) return app.exit(e);  // --help
+    std::string message = e.what();
+    for (char& c : message) c = (c == '\n') ? ' ' : c;
+    return fail(program, message);
+  } catch (const CommandExit& e) {
+    std::cerr << program << ": " << e.message << "\n";
+    return e.status;
+  } catch (const Error& e) {
+    return fail(program, e.what());
+  } catch (const std::exception& e) {
+    std::cerr << program << ": internal error: " << e.what() << "\n";
+    return 1;
+  }
+  return 0;
 }
 
 }  // namespace reldyn::cli

@@ -10,7 +10,7 @@
 #include <string>
 
 #include "reldyn/core/types.hpp"
-#include "reldyn/robot/udp_endpoint.hpp"
+#include "reldyn/robot_io/udp_endpoint.hpp"
 
 namespace reldyn::cli {
 
@@ -34,8 +34,13 @@ void create_output_dir(const std::filesystem::path& dir);
 // "cannot write 'PATH': <reason>" (disk full, ...).
 void write_file(const std::filesystem::path& path, const std::string& text);
 
-// Runs a plotting script (Debian's /usr/bin/python3) on DIR; a failure is a warning.
-void plot(const std::string& script, const std::filesystem::path& dir);
+// The installed data: PREFIX/share/reldyn beside this program's PREFIX/bin (in the build tree,
+// build/share/reldyn): models, scenarios, the plotting package.
+std::filesystem::path share_dir();
+
+// Runs a module of the plotting package (reldyn_plots.MODULE, Debian's /usr/bin/python3) on
+// DIR; a failure is a warning.
+void plot(const std::string& module, const std::filesystem::path& dir);
 
 // While it exists, SIGINT and SIGTERM do not end the process: they set received() to the
 // signal's number, for a loop that stops itself safely (reldyn robot, reldyn emulate).
@@ -55,12 +60,18 @@ struct CommandExit {
   std::string message;
 };
 
+// Parses the command line and runs the chosen callback; returns the exit status (2 and one line
+// "PROGRAM: error: ..." for bad input).
+int run_app(const std::string& program, CLI::App& app, int argc, char** argv);
+
 // Subcommand registration: each adds itself to the app with its own callback.
 void add_terms_command(CLI::App& app);
 void add_bench_command(CLI::App& app);
 void add_sim_command(CLI::App& app);
 void add_sweep_command(CLI::App& app);
 void add_robot_command(CLI::App& app);
+// `reldyn robot`'s arguments and callback on `cmd` (the subcommand, or reldyn-robot's own app).
+void add_robot_options(CLI::App& cmd);
 void add_emulate_command(CLI::App& app);
 
 }  // namespace reldyn::cli

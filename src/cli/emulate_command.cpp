@@ -7,7 +7,7 @@
 
 #include "cli_common.hpp"
 #include "reldyn/core/error.hpp"
-#include "reldyn/sim/fri_emulator.hpp"
+#include "reldyn/emulator/fri_emulator.hpp"
 
 namespace reldyn::cli {
 
@@ -99,7 +99,7 @@ nlohmann::json stats_json(const sim::EmulatorStatistics& s) {
 
 void run_emulate(const EmulateOptions& o) {
   if (!(o.duration >= 0.0) || !std::isfinite(o.duration)) throw Error("--duration must be >= 0");
-  const sim::Scenario scenario = sim::load_scenario(o.scenario);
+  const experiment::Scenario scenario = experiment::load_scenario(o.scenario);
   sim::EmulatorOptions e = emulator_options(o);
   sim::EmulatorStatistics s;
   {

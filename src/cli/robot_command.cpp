@@ -7,7 +7,7 @@
 
 #include "cli_common.hpp"
 #include "reldyn/core/error.hpp"
-#include "reldyn/robot/robot_loop.hpp"
+#include "reldyn/robot_loop/robot_loop.hpp"
 
 namespace reldyn::cli {
 
@@ -79,8 +79,12 @@ void run_robot_command(const RobotOptions& o) {
 }  // namespace
 
 void add_robot_command(CLI::App& app) {
+  add_robot_options(*app.add_subcommand("robot", "Run a scenario configuration's controller on two LWR 4+ (FRI) and an F/T sensor (RDT)"));
+}
+
+void add_robot_options(CLI::App& app) {
+  CLI::App* cmd = &app;
   auto o = std::make_shared<RobotOptions>();
-  CLI::App* cmd = app.add_subcommand("robot", "Run a scenario configuration's controller on two LWR 4+ (FRI) and an F/T sensor (RDT)");
   cmd->add_option("config", o->config, "Robot configuration YAML (e.g. examples/robot/chain_cleaning_emulated.yaml)")->required();
   cmd->add_option("--duration", o->duration, "Stop after this many seconds of commanding (0: until Ctrl-C)");
   cmd->add_option("--stats", o->stats, "Write the run's statistics (JSON) to this file");

@@ -1,6 +1,6 @@
 // `reldyn sim SCENARIO.yaml --out DIR [--video] [--run NAME]... [--duration S]`: runs a scenario's
 // runs in the MuJoCo plant and writes DIR/metrics.json, DIR/log_<run>.csv (DIR/log.csv is the
-// first run's), DIR/plots/*.png (scripts/plot_run.py) and DIR/render/*.png.
+// first run's), DIR/plots/*.png (python/reldyn_plots/run.py) and DIR/render/*.png.
 #include <unistd.h>
 
 #include <cstdio>
@@ -10,8 +10,9 @@
 
 #include "cli_common.hpp"
 #include "reldyn/core/error.hpp"
-#include "reldyn/sim/metrics.hpp"
-#include "reldyn/sim/run_log.hpp"
+#include "reldyn/experiment/metrics.hpp"
+#include "reldyn/experiment/run_log.hpp"
+#include "reldyn/sim/runner.hpp"
 
 namespace reldyn::cli {
 
@@ -27,9 +28,9 @@ struct SimOptions {
   int snapshots = 6;
 };
 
-nlohmann::json run_json(const sim::Scenario& s, const sim::RunResult& r) {
+nlohmann::json run_json(const experiment::Scenario& s, const experiment::RunResult& r) {
   nlohmann::json out = nlohmann::json::object();
-  for (const auto& [key, value] : sim::run_metrics(s, r)) {
+  for (const auto& [key, value] : experiment::run_metrics(s, r)) {
     std::visit([&out, &key = key](const auto& v) { out[key] = v; }, value);
   }
   return out;
@@ -51,11 +52,11 @@ std::string file_text(const fs::path& path) {
 }
 
 void run_sim(const SimOptions& o) {
-  sim::Scenario s = sim::load_scenario(o.scenario);
-  if (o.duration != 0.0) sim::set_duration(s, o.duration);
+  experiment::Scenario s = experiment::load_scenario(o.scenario);
+  if (o.duration != 0.0) experiment::set_duration(s, o.duration);
   if (!o.runs.empty()) {
-    std::vector<sim::RunSpec> keep;
-    for (const std::string& name : o.runs) keep.push_back(sim::find_run(s, name));
+    std::vector<experiment::RunSpec> keep;
+    for (const std::string& name : o.runs) keep.push_back(experiment::find_run(s, name));
     s.runs = keep;
   }
   const fs::path out(o.out);
@@ -63,11 +64,11 @@ void run_sim(const SimOptions& o) {
   create_output_dir(out / "render");
   const bool tty = isatty(fileno(stderr));
   nlohmann::json runs = nlohmann::json::array();
-  std::vector<sim::RunResult> results;
+  std::vector<experiment::RunResult> results;
   for (std::size_t i = 0; i < s.runs.size(); ++i) {
-    const sim::RunSpec& spec = s.runs[i];
+    const experiment::RunSpec& spec = s.runs[i];
     const fs::path log_path = out / ("log_" + spec.name + ".csv");
-    sim::CsvLog log(log_path.string());
+    experiment::CsvLog log(log_path.string());
     sim::RunOptions ro;
     ro.log = &log;
     ro.render_dir = o.no_render ? "" : (out / "render").string();
@@ -82,9 +83,9 @@ void run_sim(const SimOptions& o) {
   }
   const nlohmann::json metrics = {{"scenario", s.name}, {"scenario_file", o.scenario}, {"runs", runs}};
   write_file(out / "metrics.json", metrics.dump(2) + "\n");
-  std::printf("%s\n", sim::summary_header(36).c_str());
-  for (const sim::RunResult& r : results) std::printf("%s\n", sim::summary_row(s, r, 36).c_str());
-  if (!o.no_plots) plot("plot_run.py", out);
+  std::printf("%s\n", experiment::summary_header(36).c_str());
+  for (const experiment::RunResult& r : results) std::printf("%s\n", experiment::summary_row(s, r, 36).c_str());
+  if (!o.no_plots) plot("run", out);
   std::printf("metrics: %s\nplots:   %s\nrenders: %s\n", (out / "metrics.json").c_str(), (out / "plots").c_str(),
               (out / "render").c_str());
 }

@@ -1,5 +1,5 @@
 // `reldyn sweep SWEEP.yaml --out DIR [--jobs N] [--case-timeout S] [--retry-failed] [--duration S]
-// [--no-plots]`: one scenario run over a grid of model, sensor and rate values (reldyn/sim/sweep.hpp,
+// [--no-plots]`: one scenario run over a grid of model, sensor and rate values (reldyn/sweep/sweep.hpp,
 // docs/sweeps.md), each case in a child process, N at a time. Writes DIR/cases.jsonl as cases
 // finish (a rerun resumes from it), DIR/sweep.json, DIR/models/ (the controller's perturbed arm
 // models), DIR/sweep.png and DIR/plots/.
@@ -20,7 +20,7 @@
 
 #include "cli_common.hpp"
 #include "reldyn/core/error.hpp"
-#include "reldyn/sim/sweep_run.hpp"
+#include "reldyn/sweep/sweep_run.hpp"
 
 namespace reldyn::cli {
 
@@ -131,7 +131,7 @@ void run_sweep(const SweepOptions& o) {
   }
   std::printf("%s\n", results.finish().c_str());
   std::fflush(stdout);
-  if (!o.no_plots) plot("plot_sweep.py", out);
+  if (!o.no_plots) plot("sweep", out);
 }
 
 }  // namespace

@@ -1,9 +1,11 @@
 // `reldyn terms SETUP.yaml --q ... [--dq ...] [--u ...] [--singularity none|clamp|damped]`: every
 // modular term for one configuration, as one JSON object (the contract is in docs/cli.md).
 #include <iostream>
+#include <optional>
+#include <utility>
 
 #include "cli_common.hpp"
-#include "reldyn/backends/arm_backend.hpp"
+#include "reldyn/backends/terms_report.hpp"
 #include "reldyn/core/error.hpp"
 
 namespace reldyn::cli {
@@ -20,19 +22,35 @@ struct TermsOptions {
 
 nlohmann::json pose_json(const Pose& pose) { return {{"p", vector_json(pose.position)}, {"R", to_json(pose.rotation)}}; }
 
-nlohmann::json arm_json(const DualArmSetup& setup, const ArmSetup& arm, const ArmTerms& terms) {
-  return {{"urdf", arm.urdf},
-          {"base_link", arm.base_link},
-          {"tip_link", arm.tip_link},
-          {"base_in_world", pose_json(arm.base_in_world)},
-          {"gravity_base", vector_json(setup.gravity_in_base(arm))},
-          {"p", vector_json(terms.tip.position)},
-          {"R", to_json(terms.tip.rotation)},
-          {"J", to_json(terms.jacobian)},
-          {"Jdot_qdot", vector_json(terms.jdot_qdot)},
-          {"M", to_json(terms.inertia)},
-          {"h", vector_json(terms.coriolis)},
-          {"g", vector_json(terms.gravity)}};
+// One value of the report as JSON: matrices as nested rows, vectors flat, absent ones null.
+struct JsonValue {
+  nlohmann::json operator()(const std::string& v) const { return v; }
+  nlohmann::json operator()(double v) const { return v; }
+  nlohmann::json operator()(bool v) const { return v; }
+  nlohmann::json operator()(const Pose& v) const { return pose_json(v); }
+  template <class Derived>
+  nlohmann::json operator()(const Eigen::MatrixBase<Derived>& v) const {
+    if constexpr (Derived::ColsAtCompileTime == 1) {
+      return vector_json(v);
+    } else {
+      return to_json(v);
+    }
+  }
+  template <class T>
+  nlohmann::json operator()(const std::optional<T>& v) const {
+    return v ? (*this)(*v) : nlohmann::json(nullptr);
+  }
+};
+
+nlohmann::json terms_json(const TermsReport& t) {
+  nlohmann::json out = nlohmann::json::object();
+  visit_terms(t, [&out](const char* key, const auto& value) { out[key] = JsonValue{}(value); });
+  for (const auto& [name, arm] : {std::pair{"A", &t.A}, std::pair{"B", &t.B}}) {
+    nlohmann::json a = nlohmann::json::object();
+    visit_arm_terms(*arm, [&a](const char* key, const auto& value) { a[key] = JsonValue{}(value); });
+    out["arms"][name] = a;
+  }
+  return out;
 }
 
 void run_terms(const TermsOptions& options) {
@@ -45,34 +63,8 @@ void run_terms(const TermsOptions& options) {
   const VectorX q = vector_option("--q", options.q, n);
   const VectorX dq = vector_option("--dq", options.dq, n);
   const Vector6 u = vector_option("--u", options.u, 6);
-
   DualArmData data = dual_arm.make_data();
-  const bool singular = dual_arm.compute_allowing_rank_loss(q, dq, op, data);
-  const RelativeData& rel = data.relative;
-  Matrix6 lambda_paper;  // eq. 17 uses pseudoinverses: it exists everywhere
-  paper_relative_inertia(dual_arm.model(), data.arm_A, data.arm_B, RelativeJacobian::relative, lambda_paper);
-  nlohmann::json out = {
-      {"p_rel", vector_json(rel.position)},
-      {"R_rel", to_json(rel.rotation)},
-      {"J_R", to_json(rel.jacobian)},
-      {"J_R_identity_wrench", to_json(rel.jacobian_identity_wrench)},
-      {"Jdot_qdot_R", vector_json(rel.jdot_qdot)},
-      {"Lambda_R_paper", to_json(lambda_paper)},
-      {"arms", {{"A", arm_json(setup, setup.arm_A, data.arm_A)}, {"B", arm_json(setup, setup.arm_B, data.arm_B)}}}};
-
-  // Where J_R has lost rank the exact Λ_R, J̄_R and τ do not exist, unless regularised.
-  if (singular && op.singularity == SingularityHandling::none) {
-    out["Lambda_R"] = out["Jbar_R"] = out["tau"] = nullptr;
-  } else {
-    VectorX tau(n);
-    relative_torque(data.arm_A, data.arm_B, data.relative, u, VectorX(), tau);
-    out["Lambda_R"] = to_json(rel.op.inertia);
-    out["Jbar_R"] = to_json(rel.op.dc_inverse);
-    out["tau"] = vector_json(tau);
-  }
-  out["singular"] = singular;
-  out["regularised"] = rel.op.regularised;
-  std::cout << out.dump(2) << "\n";
+  std::cout << terms_json(terms_report(setup, dual_arm, data, q, dq, u, op)).dump(2) << "\n";
 }
 
 }  // namespace

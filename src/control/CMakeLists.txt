@@ -2,4 +2,4 @@
 # sequence from perception to contact (issue #15): core only.
 add_library(reldyn_control hybrid_controller.cpp controller_settings.cpp
   minimum_jerk.cpp chain_task.cpp task_sequencer.cpp)
-target_link_libraries(reldyn_control PUBLIC reldyn_core PRIVATE reldyn_warnings)
+target_link_libraries(reldyn_control PUBLIC reldyn_core PRIVATE reldyn_core_internal reldyn_warnings)

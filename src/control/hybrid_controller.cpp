@@ -8,8 +8,8 @@
 
 #include "reldyn/control/controller_settings.hpp"
 #include "reldyn/core/error.hpp"
-#include "reldyn/core/fixed_size.hpp"
-#include "reldyn/core/kernel_clones.hpp"
+#include "core/fixed_size.hpp"
+#include "core/kernel_clones.hpp"
 
 namespace reldyn {
 

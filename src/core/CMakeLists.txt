@@ -7,6 +7,7 @@ add_library(reldyn_core
 target_include_directories(reldyn_core PUBLIC
   $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/include> $<INSTALL_INTERFACE:include>)
 target_link_libraries(reldyn_core PUBLIC Eigen3::Eigen PRIVATE reldyn_warnings)
+target_include_directories(reldyn_core PRIVATE ${PROJECT_SOURCE_DIR}/src)
 # Eigen's alignment follows the widest vector the compiler may use (16 bytes with SSE2, 32 with
 # AVX, 64 with AVX-512): for fixed-size members, which changes the layout of every struct holding
 # them, and for heap blocks, which above 16 bytes come from its own allocator instead of malloc,
@@ -17,3 +18,10 @@ target_link_libraries(reldyn_core PUBLIC Eigen3::Eigen PRIVATE reldyn_warnings)
 # unaligned ones.
 target_compile_definitions(reldyn_core PUBLIC
   EIGEN_MAX_ALIGN_BYTES=16 EIGEN_MAX_STATIC_ALIGN_BYTES=16 EIGEN_MALLOC_ALREADY_ALIGNED=1)
+
+# The kernels' implementation helpers (src/core/*.hpp: kernel clones, fixed-size dispatch, the
+# two-lane scalar, the log's component names), for reldyn's own libraries and tests only: not
+# installed, not API.
+add_library(reldyn_core_internal INTERFACE)
+target_include_directories(reldyn_core_internal INTERFACE $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/src>)
+target_link_libraries(reldyn_core_internal INTERFACE reldyn_core)

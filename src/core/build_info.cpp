@@ -2,7 +2,7 @@
 
 #include <Eigen/Core>
 
-#include "reldyn/core/kernel_clones.hpp"
+#include "core/kernel_clones.hpp"
 
 namespace reldyn {
 

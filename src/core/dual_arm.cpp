@@ -1,5 +1,7 @@
 #include "reldyn/core/dual_arm.hpp"
 
+#include <utility>
+
 #include <string>
 
 #include "reldyn/core/error.hpp"
@@ -56,6 +58,25 @@ bool DualArm::compute_allowing_rank_loss(const Eigen::Ref<const VectorX>& q, con
     return true;
   }
   return !(data.relative.op.condition_number <= kSingularConditionNumber);
+}
+
+JointLimits joint_limits(const DualArm& dual_arm) {
+  const JointLimits& a = dual_arm.arm_A().info().limits;
+  const JointLimits& b = dual_arm.arm_B().info().limits;
+  auto join = [](const VectorX& x, const VectorX& y) {
+    VectorX v(x.size() + y.size());
+    v << x, y;
+    return v;
+  };
+  return {join(a.lower, b.lower), join(a.upper, b.upper), join(a.velocity, b.velocity), join(a.effort, b.effort)};
+}
+
+std::vector<std::string> joint_names(const DualArm& dual_arm, bool arm_prefix) {
+  std::vector<std::string> names;
+  for (const auto& [prefix, arm] : {std::pair{"A.", &dual_arm.arm_A()}, std::pair{"B.", &dual_arm.arm_B()}}) {
+    for (const std::string& n : arm->info().joint_names) names.push_back(arm_prefix ? prefix + n : n);
+  }
+  return names;
 }
 
 }  // namespace reldyn

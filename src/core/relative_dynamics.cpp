@@ -9,9 +9,9 @@
 #include <string>
 
 #include "reldyn/core/error.hpp"
-#include "reldyn/core/fixed_size.hpp"
-#include "reldyn/core/kernel_clones.hpp"
-#include "reldyn/core/two_lanes.hpp"
+#include "core/fixed_size.hpp"
+#include "core/kernel_clones.hpp"
+#include "core/two_lanes.hpp"
 
 namespace reldyn {
 
@@ -56,8 +56,8 @@ using fixed_size::sum_of;
 
 // for (i = begin; i < end; ++i) body(i), unrolled if Unroll. The triangular loops below unroll
 // when their sizes are fixed: every index is then a constant, the branches and index arithmetic
-// go, and the factors stay in registers from the factorisation to the solves (docs/performance.md,
-// seventh round). At dynamic sizes the unrolled short loops measured slower, so they stay loops.
+// go, and the factors stay in registers from the factorisation to the solves. At dynamic sizes
+// the unrolled short loops measure slower, so they stay loops (docs/performance.md#pitfalls).
 template <bool Unroll, typename Body>
 void for_index(Eigen::Index begin, Eigen::Index end, const Body& body) {
   if constexpr (Unroll) {
@@ -210,7 +210,7 @@ RELDYN_KERNEL void relative_kinematics(const RelativeModel& model, const ArmTerm
   }
   J_identity.template rightCols<NB>(nB) = J.template rightCols<NB>(nB);
 
-  // Drift J̇_R q̇ (docs/relative-dynamics.md): with ω = R_Aᵀ ω_A and v_A2 = R_Aᵀ v_A,
+  // Drift J̇_R q̇ (docs/relative-dynamics.md#drift): with ω = R_Aᵀ ω_A and v_A2 = R_Aᵀ v_A,
   //   Q̇_A J_A q̇_A = [v_R × ω + ω × v_A2; 0],   Q̇'_A J_A q̇_A = [ω × v_A2; 0],
   //   Q̇_B J_B q̇_B = −[ω × (R_24 v_B); ω × (R_24 ω_B)],
   // plus Q_A (J̇q̇)_A + Q_B (J̇q̇)_B.

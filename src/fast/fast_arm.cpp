@@ -8,9 +8,9 @@
 #include <Eigen/Geometry>
 
 #include "reldyn/core/error.hpp"
-#include "reldyn/core/kernel_clones.hpp"
+#include "core/kernel_clones.hpp"
 #include "reldyn/urdf/arm_description.hpp"
-#include "reldyn/core/two_lanes.hpp"
+#include "core/two_lanes.hpp"
 
 namespace reldyn {
 

@@ -250,3 +250,13 @@ void MujocoArm::compute(const Eigen::Ref<const VectorX>& q, const Eigen::Ref<con
 }
 
 }  // namespace reldyn
+
+// The entry point reldyn_backends looks up when it loads this library on demand
+// (src/backends/arm_backend.cpp), so that programs that never ask for the MuJoCo backend (the
+// robot side) do not link MuJoCo. May throw reldyn::Error, like the constructor.
+extern "C" [[gnu::visibility("default")]] void reldyn_make_mujoco_arm(const std::string& urdf_path,
+                                                                    const std::string& base_link,
+                                                                    const std::string& tip_link,
+                                                                    std::unique_ptr<reldyn::ArmModel>& out) {
+  out = std::make_unique<reldyn::MujocoArm>(urdf_path, base_link, tip_link);
+}

@@ -1,13 +1,14 @@
-# The robot loop of `reldyn robot`: a scenario configuration's controller on two FRI connections
-# and an RDT F/T stream, with the watchdog, statistics and the log (docs/robot.md). It reuses
-# reldyn_sim's scenario loader, controller configuration and task targets, so that a tuned
-# scenario configuration runs as is; the loop itself has no plant and no MuJoCo.
+# The robot loop of `reldyn robot` / `reldyn-robot`: a scenario configuration's controller on two
+# FRI connections and an RDT F/T stream, with the watchdog, statistics and the log
+# (docs/robot.md). It reads the scenario through the experiment layer, so that a tuned scenario
+# configuration runs as is; it links no simulator, OpenCV or GL (tests/robot/test_robot_links.py).
 # The configuration loader's objects are built apart (YAML reader and robot_io only), so that its
-# fuzzer builds without the simulator; they are part of reldyn_robot.
+# fuzzer builds on its own; they are part of reldyn_robot_loop.
 add_library(reldyn_robot_config OBJECT robot_config.cpp)
 target_link_libraries(reldyn_robot_config PUBLIC reldyn_robot_io PRIVATE reldyn_yaml reldyn_warnings)
 
-add_library(reldyn_robot $<TARGET_OBJECTS:reldyn_robot_config>
+add_library(reldyn_robot_loop $<TARGET_OBJECTS:reldyn_robot_config>
   arm_link.cpp ft_link.cpp task_statistics.cpp robot_log.cpp robot_loop.cpp)
-target_include_directories(reldyn_robot PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(reldyn_robot PUBLIC reldyn_robot_io PRIVATE reldyn_yaml reldyn_control reldyn_sim reldyn_warnings)
+target_include_directories(reldyn_robot_loop PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(reldyn_robot_loop PUBLIC reldyn_robot_io
+  PRIVATE reldyn_yaml reldyn_experiment reldyn_core_internal reldyn_warnings)

@@ -2,7 +2,7 @@
 
 #include <cmath>
 
-#include "reldyn/robot/monotonic_clock.hpp"
+#include "reldyn/robot_io/monotonic_clock.hpp"
 
 namespace reldyn::robot {
 

@@ -1,15 +1,15 @@
 // One FRI connection as the robot loop sees it: the socket, the KRC's newest measurement, the
 // sequence counters, the joint velocity estimate, the answer and the link's statistics. Used by
-// one thread; nothing allocates after construction. Internal to reldyn_robot.
+// one thread; nothing allocates after construction. Internal to reldyn_robot_loop.
 #pragma once
 
 #include <cstdint>
 
-#include "reldyn/robot/fri_conversions.hpp"
-#include "reldyn/robot/latency_histogram.hpp"
-#include "reldyn/robot/robot_config.hpp"
-#include "reldyn/robot/sequence_tracker.hpp"
-#include "reldyn/robot/udp_endpoint.hpp"
+#include "reldyn/robot_io/fri_conversions.hpp"
+#include "reldyn/robot_io/latency_histogram.hpp"
+#include "reldyn/robot_loop/robot_config.hpp"
+#include "reldyn/robot_io/sequence_tracker.hpp"
+#include "reldyn/robot_io/udp_endpoint.hpp"
 
 namespace reldyn::robot {
 

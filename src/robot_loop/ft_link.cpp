@@ -1,6 +1,6 @@
 #include "ft_link.hpp"
 
-#include "reldyn/robot/monotonic_clock.hpp"
+#include "reldyn/robot_io/monotonic_clock.hpp"
 
 namespace reldyn::robot {
 

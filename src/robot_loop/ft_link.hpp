@@ -1,14 +1,14 @@
 // The ATI Net F/T over RDT as the robot loop sees it: asks the sensor to stream, keeps its newest
 // record in N and N·m (sensor frame, the wrench the environment applies to the tool, as the
 // controller's raw input wants it) and counts records. Used by one thread; no allocation after
-// construction. Internal to reldyn_robot.
+// construction. Internal to reldyn_robot_loop.
 #pragma once
 
 #include <cstdint>
 
 #include "arm_link.hpp"
 #include "reldyn/control/hybrid_controller.hpp"
-#include "reldyn/robot/robot_config.hpp"
+#include "reldyn/robot_loop/robot_config.hpp"
 
 namespace reldyn::robot {
 

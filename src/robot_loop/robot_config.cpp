@@ -1,5 +1,5 @@
 // Robot configuration files: the strict loader (src/yaml/strict_yaml.hpp).
-#include "reldyn/robot/robot_config.hpp"
+#include "reldyn/robot_loop/robot_config.hpp"
 
 #include <cmath>
 

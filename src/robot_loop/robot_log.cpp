@@ -2,7 +2,7 @@
 
 #include <cstddef>
 
-#include "reldyn/core/component_names.hpp"
+#include "core/component_names.hpp"
 
 namespace reldyn::robot {
 

@@ -1,5 +1,5 @@
 // The robot loop's log: one record per answered measurement, pushed by the real-time thread into
-// a SpscRing and written as a CSV row by the LogWriter thread. Internal to reldyn_robot.
+// a SpscRing and written as a CSV row by the LogWriter thread. Internal to reldyn_robot_loop.
 #pragma once
 
 #include <array>

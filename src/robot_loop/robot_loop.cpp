@@ -1,5 +1,5 @@
 // The robot loop (robot_loop.hpp, docs/robot.md): setup, one iteration, the end.
-#include "reldyn/robot/robot_loop.hpp"
+#include "reldyn/robot_loop/robot_loop.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -8,9 +8,9 @@
 #include <cstring>
 
 #include "reldyn/core/error.hpp"
-#include "reldyn/robot/monotonic_clock.hpp"
-#include "reldyn/robot/realtime.hpp"
-#include "reldyn/sim/run_setup.hpp"
+#include "reldyn/robot_io/monotonic_clock.hpp"
+#include "reldyn/robot_io/realtime.hpp"
+#include "reldyn/experiment/controller_configuration.hpp"
 #include "robot_loop_impl.hpp"
 
 namespace reldyn::robot {
@@ -22,8 +22,8 @@ constexpr const char* kDurationReached = "duration reached";
 constexpr int kMaxReadsPerIteration = 64;  // per socket: a flood from an accepted peer cannot hold the loop
 constexpr std::size_t kLogRecords = 8192;  // ≈ 30 s of records at 2 × 125 Hz before a stalled disk drops rows
 
-sim::Scenario robot_scenario(const RobotConfig& c) {
-  sim::Scenario s = sim::load_scenario(c.scenario_path);
+experiment::Scenario robot_scenario(const RobotConfig& c) {
+  experiment::Scenario s = experiment::load_scenario(c.scenario_path);
   if (!s.configurations.count(c.configuration)) {
     throw Error(c.path + ": 'configuration' names no configuration of " + c.scenario_path + " ('" + c.configuration + "')");
   }
@@ -46,14 +46,14 @@ DualArm fri_arms(const RobotConfig& c, const DualArmSetup& setup) {
 
 // The scenario's configuration as the simulator builds it, stepped once per measurement (twice
 // per FRI cycle), with gravity left to the KRC or sent.
-HybridControllerConfig robot_controller_config(const RobotConfig& c, const sim::Scenario& s, const DualArmSetup& setup,
+HybridControllerConfig robot_controller_config(const RobotConfig& c, const experiment::Scenario& s, const DualArmSetup& setup,
                                                const DualArm& arms) {
-  sim::RunSpec run;
+  experiment::RunSpec run;
   run.name = "robot";
   run.configuration = c.configuration;
   run.disturbance = "none";
   run.rate_hz = 2.0 / c.cycle_s;
-  HybridControllerConfig config = sim::controller_config(s, run, setup, arms);
+  HybridControllerConfig config = experiment::controller_config(s, run, setup, arms);
   config.send_gravity = c.gravity == GravitySource::pc;
   return config;
 }
@@ -98,7 +98,7 @@ RobotLoop::RobotLoop(const RobotConfig& config, const RobotRunOptions& options)
     : config_(config),
       options_(options),
       scenario_(robot_scenario(config)),
-      setup_(sim::controller_setup(scenario_)),
+      setup_(experiment::controller_setup(scenario_)),
       kinematics_(fri_arms(config, setup_)),
       controller_config_(robot_controller_config(config, scenario_, setup_, kinematics_)),
       controller_(DualArm(kinematics_), controller_config_),

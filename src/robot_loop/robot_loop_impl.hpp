@@ -1,5 +1,5 @@
 // The robot loop as a class, so that tests can drive it one iteration at a time (run_robot() is
-// setup + iterate() until done + finish()). Internal to reldyn_robot.
+// setup + iterate() until done + finish()). Internal to reldyn_robot_loop.
 #pragma once
 
 #include <memory>
@@ -7,11 +7,11 @@
 
 #include "arm_link.hpp"
 #include "ft_link.hpp"
-#include "reldyn/robot/log_writer.hpp"
-#include "reldyn/robot/robot_loop.hpp"
-#include "reldyn/robot/watchdog.hpp"
-#include "reldyn/sim/scenario.hpp"
-#include "reldyn/sim/targets.hpp"
+#include "reldyn/robot_io/log_writer.hpp"
+#include "reldyn/robot_loop/robot_loop.hpp"
+#include "reldyn/robot_io/watchdog.hpp"
+#include "reldyn/experiment/scenario.hpp"
+#include "reldyn/experiment/task_targets.hpp"
 #include "robot_log.hpp"
 #include "task_statistics.hpp"
 
@@ -48,14 +48,14 @@ class RobotLoop {
 
   RobotConfig config_;
   RobotRunOptions options_;
-  sim::Scenario scenario_;
+  experiment::Scenario scenario_;
   DualArmSetup setup_;
   DualArm kinematics_;  // the controller's models once more: the start pose of the task
   HybridControllerConfig controller_config_;
   HybridController controller_;
   DualArmData start_;
   Pose base_A_;         // A's base in the world (TaskTargets' door path)
-  std::optional<sim::TaskTargets> targets_;
+  std::optional<experiment::TaskTargets> targets_;
   RelativeTarget target_;
   AbsoluteTarget absolute_;
   TaskAccumulator task_;

@@ -7,7 +7,7 @@ namespace reldyn::robot {
 namespace {
 
 // As the runner picks it: the last translation axis of {2} that is not position-controlled.
-int force_axis(const sim::Scenario& s) {
+int force_axis(const experiment::Scenario& s) {
   int axis = -1;
   for (int i = 0; i < 3; ++i) {
     if (s.position_axes(i) == 0.0) axis = i;
@@ -17,7 +17,7 @@ int force_axis(const sim::Scenario& s) {
 
 }  // namespace
 
-TaskAccumulator::TaskAccumulator(const sim::Scenario& s)
+TaskAccumulator::TaskAccumulator(const experiment::Scenario& s)
     : settle_s_(s.settle_s),
       force_axis_(force_axis(s)),
       force_desired_(force_axis_ >= 0 ? s.wrench(force_axis_) : 0.0),

@@ -1,17 +1,17 @@
 // The task's metrics of a robot run, computed as the simulator's RunStatistics computes them
-// (src/sim/run_statistics.cpp) but from what the controller measured, since a robot has no
-// ground truth. Sums only: add() is allocation-free. Internal to reldyn_robot.
+// (src/experiment/run_statistics.cpp) but from what the controller measured, since a robot has no
+// ground truth. Sums only: add() is allocation-free. Internal to reldyn_robot_loop.
 #pragma once
 
 #include "reldyn/control/hybrid_controller.hpp"
-#include "reldyn/robot/robot_loop.hpp"
-#include "reldyn/sim/scenario.hpp"
+#include "reldyn/robot_loop/robot_loop.hpp"
+#include "reldyn/experiment/scenario.hpp"
 
 namespace reldyn::robot {
 
 class TaskAccumulator {
  public:
-  explicit TaskAccumulator(const sim::Scenario& scenario);
+  explicit TaskAccumulator(const experiment::Scenario& scenario);
   // One controller step at task time `task_t` (s since commanding started); counted from settle_s on.
   void add(double task_t, const HybridControllerData& controller);
   TaskStatistics result() const;

@@ -6,19 +6,21 @@
 #include <cmath>
 #include <memory>
 #include <optional>
-#include <tuple>
 
-#include "operator.hpp"
+#include "reldyn/plant/operator.hpp"
 #include "reldyn/core/error.hpp"
-#include "reldyn/sim/render.hpp"
-#include "reldyn/sim/run_setup.hpp"
-#include "run_statistics.hpp"
-#include "sensors.hpp"
-#include "reldyn/sim/targets.hpp"
+#include "reldyn/plant/render.hpp"
+#include "reldyn/experiment/controller_configuration.hpp"
+#include "reldyn/experiment/initial_configuration.hpp"
+#include "reldyn/experiment/run_statistics.hpp"
+#include "reldyn/plant/sensors.hpp"
+#include "reldyn/experiment/task_targets.hpp"
 #include "sequenced_task.hpp"
-#include "tick.hpp"
+#include "reldyn/experiment/tick.hpp"
 
 namespace reldyn::sim {
+
+using namespace reldyn::experiment;  // the scenario's types
 
 namespace {
 
@@ -46,25 +48,6 @@ Pose relative_pose(DualArm& arms, const VectorX& q, Pose& gripper) {
   compute_relative_kinematics(arms.model(), A, B, zero, rel);
   gripper = A.tip;
   return Pose{rel.rotation, rel.position};
-}
-
-JointLimits joint_limits(const DualArm& arms) {
-  const JointLimits& a = arms.arm_A().info().limits;
-  const JointLimits& b = arms.arm_B().info().limits;
-  JointLimits l;
-  for (auto [out, x, y] : {std::tuple{&l.lower, &a.lower, &b.lower}, std::tuple{&l.upper, &a.upper, &b.upper}}) {
-    out->resize(x->size() + y->size());
-    *out << *x, *y;
-  }
-  return l;
-}
-
-std::vector<std::string> joint_names(const DualArm& arms) {
-  std::vector<std::string> names;
-  for (const auto& [prefix, arm] : {std::pair{"A.", &arms.arm_A()}, std::pair{"B.", &arms.arm_B()}}) {
-    for (const std::string& n : arm->info().joint_names) names.push_back(prefix + n);
-  }
-  return names;
 }
 
 // Ground truth and the controller's outputs of this control cycle.
@@ -171,7 +154,7 @@ RunResult run_scenario_run(const Scenario& scenario, const RunSpec& run, const R
   if (!s.vision.enabled) person.emplace(disturbance, res.operator_mode, plant, setup.arm_A.base_in_world);
   SimulatedSensors sensors(s.sensor, plant.dof());
   const int axis = force_axis(s);
-  RunStatistics statistics(s, axis, joint_limits(arms), joint_names(arms), plant.gripper_pose().position);
+  RunStatistics statistics(s, axis, joint_limits(arms), joint_names(arms, true), plant.gripper_pose().position);
   Tick tick(arms.arm_A().dof(), arms.arm_B().dof());
   std::vector<double> row;
   if (options.log) options.log->begin(log_columns(tick));

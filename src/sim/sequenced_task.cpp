@@ -5,11 +5,12 @@
 #include <cstdio>
 #include <filesystem>
 
-#include "plant_impl.hpp"
 #include "reldyn/vision/figures.hpp"
-#include "rgbd_camera.hpp"
+#include "reldyn/plant/camera.hpp"
 
 namespace reldyn::sim {
+
+using namespace reldyn::experiment;  // the scenario's types
 
 namespace {
 
@@ -56,11 +57,11 @@ std::pair<double, double> depth_range(const vision::RgbdFrame& frame) {
 SequencedTask::SequencedTask(const Scenario& s, const RunSpec& run, Plant& plant, HybridController& controller,
                              const Pose& base_A, const VectorX& q)
     : scenario_(s),
-      camera_(std::make_unique<RgbdCamera>(PlantAccess::of(plant).model, camera_options(s, run))),
+      camera_(std::make_unique<PlantCamera>(plant, camera_options(s, run))),
       perception_(perception_config(s)),
       sequencer_(controller, sequence_config(s, controller.model().config(), base_A, controller.dof()),
                  wiping_motion(s.trajectory)) {
-  const PlantOptions& o = PlantAccess::of(plant).options;
+  const PlantOptions& o = plant.options();
   for (int i = 0; i < 2; ++i) true_spots_[i] = marker_spot(o.stand, o.chain, i);
   attach_along_ = o.stand.markers[0].along;
   chain_rest_ = plant.chain_pose();
@@ -81,7 +82,7 @@ const VectorX& SequencedTask::step(double t, const Measurement& m, Plant& plant,
 
 SpotDetection SequencedTask::perceive(Plant& plant) {
   next_frame_ += 1.0 / scenario_.vision.camera.rate_hz;  // the camera's own clock: its rate on average
-  camera_->capture(PlantAccess::of(plant).data, frame_);
+  camera_->capture(plant, frame_);
   frame_.camera_in_world = scenario_.vision.camera.pose;  // perception knows the calibration, not the mounting
   spots_ = vision::find_foam_spots(frame_, perception_);
   ++frames_;

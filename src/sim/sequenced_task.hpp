@@ -12,17 +12,17 @@
 #include "reldyn/control/task_sequencer.hpp"
 #include "reldyn/sim/runner.hpp"
 #include "reldyn/vision/foam_spots.hpp"
-#include "sensors.hpp"
+#include "reldyn/plant/sensors.hpp"
 
 namespace reldyn::sim {
 
-class RgbdCamera;
+class PlantCamera;
 
 class SequencedTask {
  public:
   // plant: built from vision_plant_options(scenario, run), at rest at q; controller: the run's,
   // with the contact law. Resets the sequence (and the controller) at the plant's time.
-  SequencedTask(const Scenario& scenario, const RunSpec& run, Plant& plant, HybridController& controller,
+  SequencedTask(const experiment::Scenario& scenario, const experiment::RunSpec& run, Plant& plant, HybridController& controller,
                 const Pose& base_A, const VectorX& q);
   ~SequencedTask();
 
@@ -33,14 +33,14 @@ class SequencedTask {
   const TaskSequencer& sequencer() const { return sequencer_; }
   // The run's sequence metrics (and its failure); the camera's colour and depth pictures of the
   // last frame perception used, render_dir/<name>_camera.png and _depth.png (render_dir not empty).
-  void finish(RunResult& result, const std::string& render_dir, const std::string& name) const;
+  void finish(experiment::RunResult& result, const std::string& render_dir, const std::string& name) const;
 
  private:
   SpotDetection perceive(Plant& plant);
   void grip(Plant& plant);
 
-  const Scenario& scenario_;
-  std::unique_ptr<RgbdCamera> camera_;
+  const experiment::Scenario& scenario_;
+  std::unique_ptr<PlantCamera> camera_;
   vision::FoamSpotConfig perception_;
   vision::RgbdFrame frame_;
   vision::FoamSpots spots_;
@@ -50,8 +50,8 @@ class SequencedTask {
   Vector3 true_spots_[2];
   Pose chain_rest_;
   double attach_along_ = 0.0;  // the true gripping spot along the chain
-  double onset_time_ = SequenceResult::kNone;  // the sponge's first touch
-  SequenceResult truth_;
+  double onset_time_ = experiment::SequenceResult::kNone;  // the sponge's first touch
+  experiment::SequenceResult truth_;
 };
 
 }  // namespace reldyn::sim

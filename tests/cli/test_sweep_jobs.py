@@ -1,7 +1,7 @@
 """`reldyn sweep` at scale (docs/sweeps.md): cases in parallel child processes with results that
 do not depend on --jobs, a journal that survives a killed sweep and resumes it to the very same
 sweep.json, crashing and hanging cases recorded as failed without stopping the sweep, and the
-heat maps of scripts/plot_sweep.py. Small grids of 0.5 s cases keep it to well under a minute."""
+heat maps of python/reldyn_plots/sweep.py. Small grids of 0.5 s cases keep it to well under a minute."""
 import json
 import os
 import signal
@@ -179,9 +179,10 @@ def test_heat_maps_per_pair_of_axes(tmp_path, reference):
     out = tmp_path / "out"
     out.mkdir()
     (out / "sweep.json").write_text((reference / "sweep.json").read_text())
-    plot = [("/usr/bin/python3"), str(ROOT / "scripts" / "plot_sweep.py"), str(out)]
+    plot = ["/usr/bin/python3", "-m", "reldyn_plots.sweep", str(out)]
+    env = {**os.environ, "PYTHONPATH": str(ROOT / "python")}
     r = subprocess.run(plot + ["--metric", "force_rms_error_N", "--metric", "diverged"], capture_output=True,
-                       text=True, timeout=120)
+                       text=True, timeout=120, env=env)
     assert r.returncode == 0, r.stderr
     axes = ["link_mass_error", "ft_noise_N", "rate_hz"]
     pairs = [(a, b) for i, a in enumerate(axes) for b in axes[i + 1:]]
@@ -189,5 +190,5 @@ def test_heat_maps_per_pair_of_axes(tmp_path, reference):
     assert {p.name for p in (out / "plots").iterdir()} == want
     assert all((out / "plots" / name).stat().st_size > 20000 for name in want)
     assert (out / "sweep.png").stat().st_size > 20000
-    r = subprocess.run(plot + ["--metric", "name"], capture_output=True, text=True, timeout=120)
+    r = subprocess.run(plot + ["--metric", "name"], capture_output=True, text=True, timeout=120, env=env)
     assert r.returncode != 0 and "'name' is not a numeric key of the cases" in r.stderr

@@ -20,7 +20,7 @@ endfunction()
 
 reldyn_add_fuzzer(fuzz_setup fuzz_setup.cpp reldyn_setup)
 if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/fuzz_scenario.cpp)
-  reldyn_add_fuzzer(fuzz_scenario fuzz_scenario.cpp reldyn_sim reldyn_setup)
+  reldyn_add_fuzzer(fuzz_scenario fuzz_scenario.cpp reldyn_experiment reldyn_setup)
 endif()
 reldyn_add_fuzzer(fuzz_fri_measurement fuzz_fri_measurement.cpp reldyn_robot_io)
 reldyn_add_fuzzer(fuzz_fri_command fuzz_fri_command.cpp reldyn_robot_io)

@@ -9,7 +9,7 @@
 #include <cstdlib>
 #include <cstring>
 
-#include "reldyn/robot/fri_packet.hpp"
+#include "reldyn/robot_io/fri_packet.hpp"
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   using namespace reldyn::robot;

@@ -9,7 +9,7 @@
 #include <cstdlib>
 #include <cstring>
 
-#include "reldyn/robot/rdt_packet.hpp"
+#include "reldyn/robot_io/rdt_packet.hpp"
 
 namespace {
 

@@ -10,7 +10,7 @@
 
 #include "loader_fuzzing.hpp"
 #include "reldyn/core/error.hpp"
-#include "reldyn/robot/robot_config.hpp"
+#include "reldyn/robot_loop/robot_config.hpp"
 
 namespace {
 

@@ -1,4 +1,4 @@
-// libFuzzer target: the scenario-file loader (reldyn::sim::load_scenario) on arbitrary bytes.
+// libFuzzer target: the scenario-file loader (reldyn::experiment::load_scenario) on arbitrary bytes.
 // Same contract as fuzz_setup.cpp: a Scenario or one-line reldyn::Error, nothing else escapes.
 // The loader does not open the setup file, so the input alone is the whole input.
 #include <cmath>
@@ -10,7 +10,7 @@
 
 #include "loader_fuzzing.hpp"
 #include "reldyn/core/error.hpp"
-#include "reldyn/sim/scenario.hpp"
+#include "reldyn/experiment/scenario.hpp"
 
 namespace {
 
@@ -26,7 +26,7 @@ extern "C" int LLVMFuzzerInitialize(int*, char***) {
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   reldyn::fuzzing::write_input(g_input, data, size);
   try {
-    const reldyn::sim::Scenario s = reldyn::sim::load_scenario(g_input);
+    const reldyn::experiment::Scenario s = reldyn::experiment::load_scenario(g_input);
     // A loaded scenario must be runnable as far as its numbers go.
     if (!(s.duration_s > 0) || !std::isfinite(s.duration_s) || s.runs.empty() || !(s.plant.timestep > 0)) {
       std::fprintf(stderr, "scenario loaded with an unusable duration, timestep or no runs\n");

@@ -24,4 +24,28 @@ if [ -n "$package" ]; then
   /usr/bin/python3 -c "import reldyn, reldyn.sweep; assert reldyn.Sweep('scenarios/robustness.yaml').cases"
   /usr/bin/python3 -m reldyn.sweep --help | grep -q -- --scheduler
 fi
-echo "install_and_examples: ok ($prefix)"
+# The install stands alone: the installed CLI runs a scenario from share/reldyn and writes
+# metrics, plots and renders with the source and build trees out of reach (hidden under empty
+# folders in a mount namespace of its own, where the system allows one; else from a copy of the
+# prefix, relocated).
+standalone() {
+  local p=$1 out=$2
+  cd /
+  "$p/bin/reldyn" sim "$p/share/reldyn/scenarios/chain_cleaning.yaml" --out "$out" --run default_125hz_none \
+    --duration 4 --snapshots 1 > "$out.log" 2>&1 || { cat "$out.log"; return 1; }
+  grep -q '"force_mean_N"' "$out/metrics.json"
+  ls "$out"/plots/*.png > /dev/null
+  ls "$out"/render/*.png > /dev/null
+  if grep -q "warning" "$out.log"; then cat "$out.log"; return 1; fi
+}
+export -f standalone
+if unshare -m --propagation private true 2> /dev/null; then
+  unshare -m --propagation private bash -c "mount -t tmpfs none '$(cd "$build" && pwd)' && mount -t tmpfs none '$source' &&
+    test ! -e '$source/CMakeLists.txt' && standalone '$prefix' '$work/standalone'"
+  where="source and build trees hidden"
+else
+  cp -a "$prefix" "$work/moved"
+  standalone "$work/moved" "$work/standalone"
+  where="relocated prefix"
+fi
+echo "install_and_examples: ok ($prefix; stand-alone sim run with the $where)"

@@ -4,7 +4,7 @@
 #include <cstdint>
 #include <limits>
 
-#include "reldyn/robot/fri_packet.hpp"
+#include "reldyn/robot_io/fri_packet.hpp"
 
 namespace reldyn::testing {
 

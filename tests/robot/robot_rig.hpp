@@ -7,9 +7,10 @@
 #include <memory>
 
 #include "reldyn/backends/arm_backend.hpp"
-#include "reldyn/robot/fri_conversions.hpp"
-#include "reldyn/robot/monotonic_clock.hpp"
+#include "reldyn/robot_io/fri_conversions.hpp"
+#include "reldyn/robot_io/monotonic_clock.hpp"
 #include "reldyn/sim/runner.hpp"
+#include "reldyn/experiment/initial_configuration.hpp"
 #include "robot_loop_impl.hpp"
 #include "test_support.hpp"
 
@@ -116,7 +117,7 @@ inline std::array<std::unique_ptr<ArmModel>, 2> krc_models() {
 struct RobotRig {
   explicit RobotRig(robot::RobotConfig base = rig_config(), robot::RobotRunOptions options = {})
       : config(with_sensor(std::move(base))), loop(config, options) {
-    const VectorX q0 = sim::initial_configuration(sim::load_scenario(config.scenario_path));
+    const VectorX q0 = experiment::initial_configuration(experiment::load_scenario(config.scenario_path));
     auto models = krc_models();
     for (std::size_t a = 0; a < 2; ++a) {
       krc[a] = std::make_unique<ScriptedKrc>(loop.link(static_cast<int>(a)).endpoint().local(),

@@ -12,8 +12,8 @@
 #include <random>
 #include <vector>
 
-#include "reldyn/robot/fri_conversions.hpp"
-#include "reldyn/robot/fri_packet.hpp"
+#include "reldyn/robot_io/fri_conversions.hpp"
+#include "reldyn/robot_io/fri_packet.hpp"
 #include "robot/fri_samples.hpp"
 
 namespace reldyn::testing {

@@ -9,7 +9,7 @@
 #include <string>
 
 #include "reldyn/core/error.hpp"
-#include "reldyn/robot/krc_state_machine.hpp"
+#include "reldyn/robot_io/krc_state_machine.hpp"
 
 namespace reldyn::testing {
 namespace {

@@ -6,8 +6,8 @@
 #include <random>
 #include <vector>
 
-#include "reldyn/robot/latency_histogram.hpp"
-#include "reldyn/robot/sequence_tracker.hpp"
+#include "reldyn/robot_io/latency_histogram.hpp"
+#include "reldyn/robot_io/sequence_tracker.hpp"
 
 namespace reldyn::testing {
 namespace {

@@ -3,7 +3,7 @@
 #include <gtest/gtest.h>
 
 #include "reldyn/core/error.hpp"
-#include "reldyn/sim/plant.hpp"
+#include "reldyn/plant/plant.hpp"
 #include "test_support.hpp"
 
 namespace reldyn::testing {
@@ -11,8 +11,8 @@ namespace {
 
 using sim::Arm;
 
-sim::PlantOptions drive_options(int latency_cycles) {
-  sim::PlantOptions o;
+experiment::PlantOptions drive_options(int latency_cycles) {
+  experiment::PlantOptions o;
   o.timestep = 0.0005;  // the drives' torque loops run at 2 kHz
   o.drive = true;
   o.robot_controller.latency_cycles = latency_cycles;

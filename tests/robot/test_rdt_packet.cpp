@@ -9,7 +9,7 @@
 #include <vector>
 
 #include "reldyn/core/error.hpp"
-#include "reldyn/robot/rdt_packet.hpp"
+#include "reldyn/robot_io/rdt_packet.hpp"
 
 namespace reldyn::testing {
 namespace {

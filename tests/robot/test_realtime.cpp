@@ -9,7 +9,7 @@
 #include <string>
 #include <thread>
 
-#include "reldyn/robot/realtime.hpp"
+#include "reldyn/robot_io/realtime.hpp"
 
 namespace reldyn::testing {
 namespace {

@@ -6,7 +6,7 @@
 #include <fstream>
 
 #include "reldyn/core/error.hpp"
-#include "reldyn/robot/robot_config.hpp"
+#include "reldyn/robot_loop/robot_config.hpp"
 #include "test_support.hpp"
 
 namespace reldyn::testing {

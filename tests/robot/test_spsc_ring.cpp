@@ -9,8 +9,8 @@
 #include <unistd.h>
 
 #include "reldyn/core/error.hpp"
-#include "reldyn/robot/log_writer.hpp"
-#include "reldyn/robot/spsc_ring.hpp"
+#include "reldyn/robot_io/log_writer.hpp"
+#include "reldyn/robot_io/spsc_ring.hpp"
 
 namespace reldyn::testing {
 namespace {

@@ -5,8 +5,8 @@
 #include <vector>
 
 #include "reldyn/core/error.hpp"
-#include "reldyn/robot/monotonic_clock.hpp"
-#include "reldyn/robot/udp_endpoint.hpp"
+#include "reldyn/robot_io/monotonic_clock.hpp"
+#include "reldyn/robot_io/udp_endpoint.hpp"
 
 namespace reldyn::testing {
 namespace {

@@ -6,7 +6,7 @@
 #include <string>
 
 #include "reldyn/core/error.hpp"
-#include "reldyn/robot/watchdog.hpp"
+#include "reldyn/robot_io/watchdog.hpp"
 #include "robot/watchdog_samples.hpp"
 
 namespace reldyn::testing {

@@ -1,7 +1,7 @@
 // Watchdog configurations and inputs of a realistic size, for the watchdog and allocation tests.
 #pragma once
 
-#include "reldyn/robot/watchdog.hpp"
+#include "reldyn/robot_io/watchdog.hpp"
 
 namespace reldyn::testing {
 

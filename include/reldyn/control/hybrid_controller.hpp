@@ -1,6 +1,6 @@
 /// @file
 /// Hybrid force/position control of the relative task of a dual arm (the paper's eq. 23-27,
-/// docs/relative-dynamics.md), on the modular operational space of reldyn_core.
+/// docs/relative-dynamics.md#hybrid-control), on the modular operational space of reldyn_core.
 ///
 /// Model/data split: HybridControllerModel is the constant part (configuration, gains, limits,
 /// the relative model); HybridControllerData holds every buffer and the controller's state,

@@ -8,7 +8,7 @@ namespace reldyn {
 /// SSE2" for a default x86-64 build, more with RELDYN_NATIVE_ARCH=ON (docs/performance.md).
 const char* core_instruction_sets();
 
-/// Which clone of the control cycle's kernels (include/reldyn/core/kernel_clones.hpp) this CPU
+/// Which clone of the control cycle's kernels (src/core/kernel_clones.hpp) this CPU
 /// runs: "x86-64-v4" (AVX-512), "x86-64-v3" (AVX2, FMA) or "x86-64" (baseline) in a build with
 /// kernel clones, "none" in a build without them (RELDYN_KERNEL_CLONES=OFF, RELDYN_NATIVE_ARCH=ON,
 /// other compilers).

@@ -4,6 +4,9 @@
 /// the tool arm; q = [q_A; q_B].
 #pragma once
 
+#include <string>
+#include <vector>
+
 #include <memory>
 
 #include "reldyn/core/relative_dynamics.hpp"
@@ -62,5 +65,11 @@ class DualArm {
   std::unique_ptr<ArmModel> arm_B_;
   RelativeModel model_;
 };
+
+/// Both arms' joint limits in q order (A's joints, then B's): the one place they are joined.
+JointLimits joint_limits(const DualArm& dual_arm);
+
+/// Both arms' joint names in q order; with `arm_prefix`, as "A.<joint>" / "B.<joint>".
+std::vector<std::string> joint_names(const DualArm& dual_arm, bool arm_prefix);
 
 }  // namespace reldyn

@@ -38,7 +38,7 @@ class FastArm final : public ArmModel {
 
   /// Pairs this arm with another FastArm of the same joint structure (same number of joints,
   /// same types), whatever its links and inertias: compute_with() then runs both arms' recursions
-  /// in lockstep, one lane of a two-double scalar each (reldyn/core/two_lanes.hpp), with the same
+  /// in lockstep, one lane of a two-double scalar each (src/core/two_lanes.hpp), with the same
   /// arithmetic as two compute() calls. Any other arm is not paired.
   void pair_with(const ArmModel& other) override;
   void compute_with(ArmModel& other, const Eigen::Ref<const VectorX>& q, const Eigen::Ref<const VectorX>& dq,

@@ -1,0 +1,93 @@
+/// @file
+/// What a scenario says about the simulated world: the task objects (the chain held by A's
+/// gripper or lying on its stand, the cabinet's doors), the plant's contact and integration
+/// settings, and the true drive train and robot controller (factors on the setup's values, never
+/// shown to the controller). Plain data: the plant (reldyn/plant/plant.hpp) is built from it,
+/// the experiment layer reads it from scenario files.
+#pragma once
+
+#include <string>
+
+#include "reldyn/core/arm_model.hpp"
+#include "reldyn/core/types.hpp"
+#include "reldyn/experiment/chain_stand.hpp"
+
+namespace reldyn::experiment {
+
+/// A rigid bar held by A's gripper (Experiment 1).
+struct ChainOptions {
+  bool enabled = false;
+  double mass = 0.3;          ///< kg
+  double length = 0.5;        ///< along {2} z, from z_start (m)
+  double z_start = 0.03;      ///< m
+  double half_width = 0.015;  ///< square section; the wiped face is at y = −half_width in {2}
+
+  /// As a load on A's tip (the plant's body and the controller's load data): a solid bar.
+  TipLoad load() const {
+    TipLoad l;
+    l.mass = mass;
+    l.com = Vector3(0.0, 0.0, z_start + 0.5 * length);
+    const double long_axis = mass * length * length / 12.0;
+    const double section = mass * (2 * half_width) * (2 * half_width) / 6.0;
+    l.inertia = Vector3(long_axis, long_axis, section).asDiagonal();
+    return l;
+  }
+};
+
+/// Two hinged doors in a vertical plane (Experiment 2).
+struct CabinetOptions {
+  bool enabled = false;
+  Vector3 door_plane_point = Vector3(0.6, 0.0, 0.9);  ///< world: centre of the doors' closed plane
+  double door_width = 0.35;         ///< each door, m; A's door on +y, B's door on −y
+  double door_height = 0.6;         ///< m
+  double handle_offset = 0.05;      ///< handle stands off the door towards the robot (−x), m
+  double hinge_damping = 2.0;       ///< N·m·s/rad
+  double door_B_stiffness = 200.0;  ///< N·m/rad spring holding B's door shut (it also rests on a stop)
+};
+
+/// Factors on the setup's drive-train values: the plant's truth, unknown to the controller.
+struct DriveScale {
+  double armature = 1.0, viscous = 1.0, coulomb = 1.0, joint_stiffness = 1.0;
+};
+
+/// The robot's own controller between the PC's commands and the drives (the KUKA KRC in FRI
+/// joint-impedance mode): τ_d = τ_add + K_j (q_cmd − q) − D_j q̇ + g_KRC(q), evaluated at rate_hz,
+/// with τ_add the PC's torque command held (zero-order) from latency_cycles control cycles after
+/// the measurement it answers. D_j = 2 d sqrt(K_j M_jj(q)) with M the KRC's link-only mass
+/// matrix; K_j = 0 (the default) is torque control, in which the KRC adds only gravity.
+struct RobotControllerOptions {
+  int latency_cycles = 1;     ///< FRI: the answer to a measurement acts from the next cycle
+  double rate_hz = 1000.0;    ///< the KRC's joint-impedance rate
+  double stiffness = 0.0;     ///< K_j, N·m/rad, every joint
+  double damping = 0.7;       ///< normalised d (0..1)
+  bool command_start = false; ///< q_cmd: the start configuration (true) or the last measured q
+  bool gravity = true;        ///< the KRC compensates gravity (its link model + load data)
+};
+
+struct PlantOptions {
+  double timestep = 0.001;       ///< s
+  double joint_damping = 0.0;    ///< N·m·s/rad on every arm joint (not known to the controller)
+  double sponge_friction = 0.2;
+  std::string contact_solref = "0.1 1";
+  std::string contact_solimp = "0.3 0.3 0.001 0.5 2";
+  std::string sensor_body = "sponge";     ///< F/T measures the wrench between this link (B) and its parent
+  std::string tool_geom_link = "sponge";  ///< B's link that gets the ellipsoid sponge geom
+  Vector3 sponge_semi_axes = Vector3(0.05, 0.035, 0.035);
+  Vector3 sponge_centre = Vector3(0.0, 0.0, 0.035);  ///< in the sponge link
+  /// The F/T sensor's offset [force; torque] in its frame, added to every reading (a real sensor's
+  /// zero drifts; the controller's ft_bias removes it).
+  Vector6 ft_offset = Vector6::Zero();
+  ChainOptions chain;
+  ChainStandOptions stand;  ///< enabled: the chain (ChainOptions) starts on a stand, not in the gripper
+  CabinetOptions cabinet;
+  /// The arms' drive trains from the setup (armature, friction, elastic joints and their torque
+  /// loops) and the robot's controller; false: ideal rigid joints driven by perfect torque
+  /// sources, each command applied at once.
+  bool drive = false;
+  DriveScale drive_scale;
+  double viscous = -1.0;  ///< >= 0: this viscous friction (N·m·s/rad) on every joint instead of the setup's
+  double coulomb = -1.0;  ///< >= 0: this Coulomb friction (N·m) on every joint instead of the setup's
+  RobotControllerOptions robot_controller;
+};
+
+}  // namespace reldyn::experiment

@@ -1,0 +1,35 @@
+// Accumulates a run's metrics from its ticks (ground truth after settling, controller outputs
+// over the whole run) into RunResult. (reldyn_sim runs them).
+#pragma once
+
+#include "reldyn/control/hybrid_controller.hpp"
+#include "reldyn/experiment/run_result.hpp"
+#include "reldyn/experiment/tick.hpp"
+
+namespace reldyn::experiment {
+
+class RunStatistics {
+ public:
+  // force_axis: the force-controlled translation axis of {2} (or −1); limits and names of the
+  // controller's joints, q order.
+  RunStatistics(const Scenario& scenario, int force_axis, const JointLimits& limits,
+                const std::vector<std::string>& joint_names, const Vector3& reference_start);
+  // A sequenced run's task starts later (when contact is steady): the task's statistics are taken
+  // from settle_s after `t`, the reference's travel from `reference` from `t` on.
+  void begin_task(double t, const Vector3& reference);
+  void add(const Tick& tick, const HybridControllerData& controller, const VectorX& torque_limit);
+  void finish(RunResult& result) const;
+
+ private:
+  const Scenario& scenario_;
+  int force_axis_;
+  JointLimits limits_;
+  std::vector<std::string> joint_names_;
+  Vector3 reference_start_;
+  double task_start_;  // 0, or (sequenced runs) when the task began: +inf until then
+  double sum_f_ = 0, sum_f2_ = 0, sum_fs_ = 0, sum_p2_ = 0, sum_o2_ = 0;
+  long n_stats_ = 0, n_contact_ = 0, n_ticks_ = 0, n_saturated_ = 0, n_regularised_ = 0, n_at_limit_ = 0;
+  RunResult partial_;  // the running maxima
+};
+
+}  // namespace reldyn::experiment

@@ -1,0 +1,76 @@
+/// @file
+/// `reldyn robot`'s loop: the hybrid controller of a scenario configuration on two FRI
+/// connections and an RDT F/T stream (docs/robot.md).
+///
+/// One real-time thread waits on the three sockets at once. Each new measurement of an arm runs
+/// one controller step with the newest state of both arms (the other arm's positions brought
+/// forward to this measurement's arrival by its velocity estimate) and the newest F/T record,
+/// passes the torques through the watchdog and answers that arm at once, so neither arm ever
+/// waits for the other. The controller therefore steps twice per FRI cycle: its rate is 2/cycle.
+/// Nothing on that path allocates, locks or writes files: log records go through a lock-free
+/// ring to a writer thread.
+#pragma once
+
+#include <atomic>
+#include <array>
+#include <cstdint>
+#include <functional>
+#include <string>
+
+#include "reldyn/robot_io/latency_histogram.hpp"
+#include "reldyn/robot_loop/robot_config.hpp"
+#include "reldyn/robot_io/sequence_tracker.hpp"
+#include "reldyn/robot_io/udp_endpoint.hpp"
+
+namespace reldyn::robot {
+
+struct RobotRunOptions {
+  /// > 0: stop after this long commanding (a dry run: this long after the start); 0: until a signal.
+  double duration_s = 0.0;
+  /// Never command: answer with zero torques, run the controller and log what it would send.
+  bool dry_run = false;
+  /// Set by the caller's signal handler to the signal's number (SIGINT, SIGTERM): stops the run
+  /// as a stop request (torques ramped to zero). Null: no signals.
+  const std::atomic<int>* signal = nullptr;
+  /// Receives the start-up messages (real-time scheduling, locked memory; one line each).
+  std::function<void(const std::string&)> say;
+};
+
+struct ArmRunStatistics {
+  std::uint64_t cycles = 0;         ///< measurements answered
+  LatencySummary answer_latency;    ///< ns, arrival of a measurement to its answer sent
+  LatencySummary compute;           ///< ns, controller step and watchdog for one measurement
+  FriSequenceCounters sequence;     ///< lost (gaps in the KRC's counter), late answers, ...
+  EndpointCounters endpoint;        ///< datagrams received, dropped, malformed by reason
+};
+
+/// The task's metrics as the simulator computes them (src/experiment/run_statistics.cpp), from what the
+/// controller measured: after the scenario's settle_s of commanding, the measured relative force
+/// along the force axis, its RMS error to the scenario's wrench, and the RMS of the relative
+/// position error on the position-controlled axes.
+struct TaskStatistics {
+  double force_mean_N = 0.0, force_rms_error_N = 0.0, position_rms_error_m = 0.0;
+  std::uint64_t samples = 0;
+};
+
+struct RobotRunStatistics {
+  std::array<ArmRunStatistics, kArmCount> arms;
+  LatencySummary skew;  ///< ns, distance from a measurement to the other arm's nearest one
+  std::uint64_t ft_samples = 0;
+  double ft_max_age_s = 0.0;  ///< largest age of the newest F/T record at a controller step
+  EndpointCounters ft_endpoint;
+  TaskStatistics task;
+  double commanded_s = 0.0;          ///< time in commanding (ramp up included)
+  std::string stopped_by;            ///< empty: the duration ended the run; else the cause, one line
+  int signal = 0;                    ///< the signal that stopped it, or 0
+  bool fault = false;                ///< a safety stop (or not ready in time)
+  std::uint64_t log_rows = 0, log_overflows = 0;  ///< rows written; records dropped (ring full)
+  bool log_failed = false;                        ///< a write to the log failed (disk full, ...)
+};
+
+/// Loads the scenario, builds the controller, opens the sockets, runs until the duration, a
+/// fault or a signal, stops safely and returns the statistics. Throws reldyn::Error (one line)
+/// for bad configurations and sockets that cannot be bound, before anything is sent.
+RobotRunStatistics run_robot(const RobotConfig& config, const RobotRunOptions& options);
+
+}  // namespace reldyn::robot

@@ -1,0 +1,153 @@
+#include "reldyn/experiment/metrics.hpp"
+
+#include <cmath>
+#include <cstdio>
+#include <map>
+#include <stdexcept>
+
+namespace reldyn::experiment {
+
+namespace {
+
+using S = const Scenario&;
+using R = const RunResult&;
+
+std::string number_text(double v) {
+  char b[32];
+  std::snprintf(b, sizeof(b), "%g", v);
+  return b;
+}
+
+using Group = std::map<std::string, double>;
+using Metrics = std::vector<std::pair<std::string, MetricValue>>;
+
+const MetricValue& metric_value(const Metrics& metrics, const std::string& key) {
+  for (const auto& [k, v] : metrics) {
+    if (k == key) return v;
+  }
+  throw std::out_of_range("no metric '" + key + "'");
+}
+
+// A sequenced run's perception, approach and contact onset, or why it failed.
+std::string sequence_text(const Metrics& metrics) {
+  const std::string& phase = std::get<std::string>(metric_value(metrics, "phase"));
+  if (phase.empty()) return "";
+  if (phase == "failed") return " | FAILED: " + std::get<std::string>(metric_value(metrics, "failure"));
+  const Group& perception = std::get<Group>(metric_value(metrics, "perception"));
+  char text[200];
+  std::snprintf(text, sizeof(text), " | spots %.1f/%.1f mm, steady contact at %.1f s, onset peak %.1f N",
+                1e3 * perception.at("grip_error_m"), 1e3 * perception.at("clean_error_m"),
+                std::get<double>(metric_value(metrics, "approach_s")),
+                std::get<double>(metric_value(metrics, "contact_onset_peak_N")));
+  return text + (phase == "wiping" ? "" : ", ended in " + phase);
+}
+
+}  // namespace
+
+const std::vector<Metric>& run_metric_table() {
+  static const std::vector<Metric> table = {
+      {"name", [](S, R r) -> MetricValue { return r.spec.name; }},
+      {"configuration", [](S, R r) -> MetricValue { return r.spec.configuration; }},
+      {"jacobian", [](S, R r) -> MetricValue { return std::string(name_of(r.jacobian)); }},
+      {"inertia", [](S, R r) -> MetricValue { return std::string(name_of(r.inertia)); }},
+      {"force_law", [](S, R r) -> MetricValue { return std::string(name_of(r.force_law)); }},
+      {"control_rate_hz", [](S, R r) -> MetricValue { return r.spec.rate_hz; }, "Hz", "%5.0f"},
+      {"disturbance", [](S, R r) -> MetricValue { return r.spec.disturbance; }},
+      {"operator", [](S, R r) -> MetricValue { return std::string(name_of(r.operator_mode)); }},
+      {"plant_drive", [](S, R r) -> MetricValue { return r.plant_drive; }},
+      {"plant_scale", [](S, R r) -> MetricValue {
+         const DriveScale& k = r.plant_scale;
+         return std::map<std::string, double>{{"armature", k.armature}, {"viscous", k.viscous}, {"coulomb", k.coulomb},
+                                              {"joint_stiffness", k.joint_stiffness}};
+       }},
+      {"plant_friction", [](S, R r) -> MetricValue {  // absolute values on every joint, if not the setup's
+         std::map<std::string, double> f;
+         if (r.plant_viscous >= 0) f["viscous_Nms"] = r.plant_viscous;
+         if (r.plant_coulomb >= 0) f["coulomb_Nm"] = r.plant_coulomb;
+         return f;
+       }},
+      {"command_latency_cycles", [](S, R r) -> MetricValue { return static_cast<double>(r.command_latency_cycles); }},
+      {"model_drive_inertia", [](S, R r) -> MetricValue {
+         const double f = r.model_drive_inertia;
+         return f == 0.0 ? std::string("none") : f == 1.0 ? std::string("nominal") : number_text(f) + " nominal";
+       }},
+      {"model_armature_factor", [](S, R r) -> MetricValue { return r.model_drive_inertia; }},
+      {"model_friction", [](S, R r) -> MetricValue { return std::string(name_of(r.model_friction)); }},
+      {"duration_s", [](S s, R) -> MetricValue { return s.duration_s; }},
+      {"settle_s", [](S s, R) -> MetricValue { return s.settle_s; }},
+      {"force_desired_N", [](S, R r) -> MetricValue { return r.force_desired; }, "f_d[N]", "%8.2f"},
+      {"force_mean_N", [](S, R r) -> MetricValue { return r.force_mean; }, "f_mean", "%8.2f"},
+      {"force_rms_error_N", [](S, R r) -> MetricValue { return r.force_rms_error; }, "f_rms", "%8.2f"},
+      {"force_sensor_mean_N", [](S, R r) -> MetricValue { return r.force_sensor_mean; }},
+      {"contact_fraction", [](S, R r) -> MetricValue { return r.contact_fraction; }, "contact", "%6.1f%%", 100.0},
+      {"position_rms_error_m", [](S, R r) -> MetricValue { return r.position_rms_error; }, "pos_rms", "%7.2fmm", 1000.0},
+      {"position_max_error_m", [](S, R r) -> MetricValue { return r.max_position_error; }},
+      {"orientation_rms_error_rad", [](S, R r) -> MetricValue { return r.orientation_rms_error; }, "rot_rms", "%8.4f"},
+      {"reference_travel_m", [](S, R r) -> MetricValue { return r.reference_travel; }, "travel", "%6.3fm"},
+      {"max_torque_ratio", [](S, R r) -> MetricValue { return r.max_torque_ratio; }, "tau", "%6.2f"},
+      {"max_torque_ratio_requested", [](S, R r) -> MetricValue { return r.max_torque_ratio_requested; }},
+      {"saturated_fraction", [](S, R r) -> MetricValue { return r.saturated_fraction; }},
+      {"realtime_factor", [](S, R r) -> MetricValue { return r.realtime_factor; }, "RTF", "%6.1f"},
+      {"max_condition_number", [](S, R r) -> MetricValue { return r.max_condition_number; }},
+      {"regularised_fraction", [](S, R r) -> MetricValue { return r.regularised_fraction; }},
+      {"joint_limit_fraction", [](S, R r) -> MetricValue { return r.joint_limit_fraction; }},
+      {"min_joint_limit_margin_rad", [](S, R r) -> MetricValue { return r.min_joint_limit_margin_rad; }},
+      {"closest_limit_joint", [](S, R r) -> MetricValue { return r.closest_limit_joint; }},
+      // Experiment 1 from the stand (issue #15; null for runs that start in contact).
+      {"phase", [](S, R r) -> MetricValue { return r.sequence.phase; }},
+      {"perception", [](S, R r) -> MetricValue {
+         return Group{{"grip_error_m", r.sequence.grip_error}, {"clean_error_m", r.sequence.clean_error},
+                      {"frames", r.sequence.perception_frames}};
+       }},
+      {"approach_s", [](S, R r) -> MetricValue { return r.sequence.approach_s; }},
+      {"contact_onset_peak_N", [](S, R r) -> MetricValue { return r.sequence.contact_onset_peak; }},
+      {"contact_detection_delay_s", [](S, R r) -> MetricValue { return r.sequence.contact_detection_delay_s; }},
+      {"grip_offset_m", [](S, R r) -> MetricValue { return r.sequence.grip_offset; }},
+      {"approach_collision", [](S, R r) -> MetricValue {
+         return Group{{"chain_moved_before_grip_m", r.sequence.chain_moved_before_grip},
+                      {"tool_contact_before_guarded_move_N", r.sequence.early_contact}};
+       }},
+      {"diverged", [](S, R r) -> MetricValue { return r.diverged; }},
+      {"failure", [](S, R r) -> MetricValue { return r.failure; }},
+  };
+  return table;
+}
+
+std::vector<std::pair<std::string, MetricValue>> run_metrics(const Scenario& s, const RunResult& r) {
+  std::vector<std::pair<std::string, MetricValue>> out;
+  for (const Metric& m : run_metric_table()) out.emplace_back(m.key, m.value(s, r));
+  return out;
+}
+
+std::string summary_header(int name_width) {
+  char cell[64];
+  std::snprintf(cell, sizeof(cell), "%-*s", name_width, "run");
+  std::string line = cell;
+  for (const Metric& m : run_metric_table()) {
+    if (!m.column) continue;
+    const int width = std::snprintf(nullptr, 0, m.format, 0.0);
+    std::snprintf(cell, sizeof(cell), " %*s", width, m.column);
+    line += cell;
+  }
+  return line;
+}
+
+std::string summary_row(const Scenario& s, const RunResult& r, int name_width) {
+  return summary_row(run_metrics(s, r), name_width);
+}
+
+std::string summary_row(const std::vector<std::pair<std::string, MetricValue>>& metrics, int name_width) {
+  auto value = [&metrics](const std::string& key) -> const MetricValue& { return metric_value(metrics, key); };
+  char cell[256];
+  std::snprintf(cell, sizeof(cell), "%-*s", name_width, std::get<std::string>(value("name")).c_str());
+  std::string line = cell;
+  for (const Metric& m : run_metric_table()) {
+    if (!m.column) continue;
+    std::snprintf(cell, sizeof(cell), m.format, m.scale * std::get<double>(value(m.key)));
+    line += " " + std::string(cell);
+  }
+  if (std::get<bool>(value("diverged"))) return line + " DIVERGED: " + std::get<std::string>(value("failure"));
+  return line + sequence_text(metrics);
+}
+
+}  // namespace reldyn::experiment

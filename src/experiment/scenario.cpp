@@ -1,0 +1,363 @@
+// Scenario files: the strict loader (src/yaml/strict_yaml.hpp).
+#include "reldyn/experiment/scenario.hpp"
+
+#include <cmath>
+#include <set>
+
+#include "reldyn/control/controller_settings.hpp"
+#include "reldyn/core/error.hpp"
+#include "reldyn/setup/dual_arm_setup.hpp"
+#include "reldyn/urdf/arm_description.hpp"
+#include "scenario_vision.hpp"
+#include "strict_yaml.hpp"
+
+namespace reldyn::experiment {
+
+using yaml::Reader;
+
+const std::map<std::string, std::string>& scenario_owned_settings() {
+  static const std::map<std::string, std::string> owned = {
+      {"rate_hz", "runs[].rate_hz"},          {"position_axes", "task.position_axes"},
+      {"torque_limit", "the URDF effort limits"}, {"sensor_in_tool", "sensor.frame"},
+      {"tool_mass", "sensor.tool_links"},     {"tool_com", "sensor.tool_links"},
+      {"payload_mass", "plant.chain"},        {"payload_com", "plant.chain"},
+      {"payload_inertia", "plant.chain"},     {"send_gravity", "plant.robot_controller.gravity_compensation"},
+      {"joint_armature", "model_drive_inertia"}, {"joint_viscous", "model_friction"},
+      {"joint_coulomb", "model_friction"}};
+  return owned;
+}
+
+SettingValue setting_value(const Reader& r, const YAML::Node& n, const std::string& key, const ControllerSetting& s) {
+  switch (s.type) {
+    case SettingType::number: return r.number(n, key);
+    case SettingType::flag: return r.boolean(n, key);
+    case SettingType::name: return r.text(n, key);
+    case SettingType::vector:
+    case SettingType::joint_vector:
+      return n.IsSequence() ? SettingValue(r.vector(n, key, 0)) : SettingValue(r.number(n, key));
+    case SettingType::matrix: {
+      if (!n.IsSequence() || n.size() != 3) r.fail(key, "must be a 3 x 3 matrix (three rows of 3 numbers)");
+      Matrix3 m;
+      for (int i = 0; i < 3; ++i) m.row(i) = r.vector(n[i], key + "[" + std::to_string(i) + "]", 3).transpose();
+      return m;
+    }
+    case SettingType::pose: break;
+  }
+  r.fail(key, "cannot be set in a scenario file");
+}
+
+namespace {
+
+Vector3 selection(const Reader& r, const YAML::Node& n, const std::string& key) {
+  const Vector3 v = r.vector(n, key, 3);
+  for (int i = 0; i < 3; ++i) {
+    if (v(i) != 0.0 && v(i) != 1.0) r.fail(key, "entries must be 0 or 1");
+  }
+  return v;
+}
+
+ConfigurationSpec read_configuration(const Reader& r, const YAML::Node& n, const std::string& key,
+                                     const std::string& name, int dof) {
+  if (!n.IsMap()) r.fail(key, "must be a mapping");
+  ConfigurationSpec spec;
+  spec.name = name;
+  for (const auto& item : n) {
+    const std::string k = Reader::one_line(item.first);
+    const std::string where = Reader::join(key, k);
+    if (k == "model_friction") {
+      spec.friction = r.choice<DriveModel>(item.second, where);
+      continue;
+    }
+    if (k == "model_drive_inertia") {
+      const bool named = item.second.IsScalar() && (item.second.Scalar() == "none" || item.second.Scalar() == "nominal");
+      spec.drive_inertia = named ? (item.second.Scalar() == "nominal" ? 1.0 : 0.0) : r.non_negative(item.second, where);
+      continue;
+    }
+    const auto owned = scenario_owned_settings().find(k);
+    if (owned != scenario_owned_settings().end()) r.fail(where, "is set by the scenario's " + owned->second);
+    const ControllerSetting* setting = find_controller_setting(k);
+    if (!item.first.IsScalar() || !setting) r.fail(where, "is not a known key");
+    try {
+      set_controller_setting(spec.config, *setting, setting_value(r, item.second, where, *setting), dof);
+    } catch (const Error& e) {
+      r.fail(where, e.what());
+    }
+  }
+  for (const char* required : {"kp", "kv"}) {
+    if (!n[required]) r.fail(Reader::join(key, required), "is missing");
+  }
+  return spec;
+}
+
+DisturbanceSpec read_disturbance(const Reader& r, const YAML::Node& n, const std::string& key, const std::string& name) {
+  DisturbanceSpec d;
+  d.name = name;
+  if (n.IsNull()) return d;
+  r.keys(n, key, {"attractor", "push"});
+  if (const YAML::Node a = n["attractor"]) {
+    const std::string k = key + ".attractor";
+    r.keys(a, k, {"stiffness", "damping", "start_s", "components", "mode"}, {"components"});
+    d.attractor = true;
+    if (a["mode"]) d.mode = enum_from_name<OperatorMode>(r.choice(a["mode"], k + ".mode", {"commanded", "external_force"}));
+    if (a["stiffness"]) d.stiffness = r.positive(a["stiffness"], k + ".stiffness");
+    if (a["damping"]) d.damping = r.non_negative(a["damping"], k + ".damping");
+    if (a["start_s"]) d.start_s = r.number(a["start_s"], k + ".start_s");
+    if (!a["components"].IsSequence()) r.fail(k + ".components", "must be a list");
+    for (std::size_t i = 0; i < a["components"].size(); ++i) {
+      const std::string ck = k + ".components[" + std::to_string(i) + "]";
+      const YAML::Node c = a["components"][i];
+      r.keys(c, ck, {"axis", "amplitude", "period_s"}, {"axis", "amplitude", "period_s"});
+      AttractorComponent comp;
+      comp.axis = r.vector(c["axis"], ck + ".axis", 3);
+      if (comp.axis.norm() < 1e-9) r.fail(ck + ".axis", "must be non-zero");
+      comp.axis.normalize();
+      comp.amplitude = r.number(c["amplitude"], ck + ".amplitude");
+      comp.period_s = r.positive(c["period_s"], ck + ".period_s");
+      d.components.push_back(comp);
+    }
+  }
+  if (const YAML::Node p = n["push"]) {
+    const std::string k = key + ".push";
+    r.keys(p, k, {"link", "force", "start_s", "period_s"}, {"force"});
+    d.push = true;
+    if (p["link"]) d.push_link = r.text(p["link"], k + ".link");
+    d.push_force = r.vector(p["force"], k + ".force", 3);
+    if (p["start_s"]) d.push_start_s = r.number(p["start_s"], k + ".start_s");
+    if (p["period_s"]) d.push_period_s = r.positive(p["period_s"], k + ".period_s");
+  }
+  return d;
+}
+
+void read_plant(const Reader& r, const YAML::Node& p, Scenario& s) {
+  r.keys(p, "plant", {"timestep", "joint_damping", "sponge_friction", "contact_solref", "contact_solimp", "chain", "cabinet",
+                      "drive", "scale", "robot_controller", "stand"});
+  PlantOptions& o = s.plant;
+  if (p["drive"]) o.drive = r.boolean(p["drive"], "plant.drive");
+  if (const YAML::Node k = p["scale"]) {
+    r.keys(k, "plant.scale", {"armature", "viscous", "coulomb", "joint_stiffness"});
+    DriveScale& d = o.drive_scale;
+    for (auto [name, value] : {std::pair{"armature", &d.armature}, std::pair{"viscous", &d.viscous},
+                               std::pair{"coulomb", &d.coulomb}, std::pair{"joint_stiffness", &d.joint_stiffness}}) {
+      if (k[name]) *value = r.non_negative(k[name], std::string("plant.scale.") + name);
+    }
+  }
+  if (const YAML::Node c = p["robot_controller"]) {
+    const std::string key = "plant.robot_controller";
+    r.keys(c, key, {"latency_cycles", "rate_hz", "stiffness", "damping", "command_position", "gravity_compensation"});
+    RobotControllerOptions& rc = o.robot_controller;
+    if (c["latency_cycles"]) rc.latency_cycles = r.integer(c["latency_cycles"], key + ".latency_cycles", 0, 100);
+    if (c["rate_hz"]) rc.rate_hz = r.positive(c["rate_hz"], key + ".rate_hz");
+    if (c["stiffness"]) rc.stiffness = r.non_negative(c["stiffness"], key + ".stiffness");
+    if (c["damping"]) rc.damping = r.non_negative(c["damping"], key + ".damping");
+    if (c["command_position"]) rc.command_start = r.choice(c["command_position"], key + ".command_position", {"measured", "start"}) == "start";
+    if (c["gravity_compensation"]) rc.gravity = r.boolean(c["gravity_compensation"], key + ".gravity_compensation");
+  }
+  if (p["contact_solref"]) o.contact_solref = r.text(p["contact_solref"], "plant.contact_solref");
+  if (p["contact_solimp"]) o.contact_solimp = r.text(p["contact_solimp"], "plant.contact_solimp");
+  if (p["timestep"]) o.timestep = r.positive(p["timestep"], "plant.timestep");
+  if (o.timestep > 0.005) r.fail("plant.timestep", "must be <= 0.005 s (contact solref is 0.1 s)");
+  if (p["joint_damping"]) o.joint_damping = r.non_negative(p["joint_damping"], "plant.joint_damping");
+  if (p["sponge_friction"]) o.sponge_friction = r.positive(p["sponge_friction"], "plant.sponge_friction");
+  if (const YAML::Node c = p["chain"]) {
+    r.keys(c, "plant.chain", {"mass", "length", "z_start", "half_width", "known_to_controller"});
+    if (c["known_to_controller"]) s.payload_known = r.boolean(c["known_to_controller"], "plant.chain.known_to_controller");
+    o.chain.enabled = true;
+    if (c["mass"]) o.chain.mass = r.non_negative(c["mass"], "plant.chain.mass");
+    if (c["length"]) o.chain.length = r.positive(c["length"], "plant.chain.length");
+    if (c["z_start"]) o.chain.z_start = r.number(c["z_start"], "plant.chain.z_start");
+    if (c["half_width"]) o.chain.half_width = r.positive(c["half_width"], "plant.chain.half_width");
+  }
+  if (p["stand"]) read_stand(r, p["stand"], s);
+  if (const YAML::Node c = p["cabinet"]) {
+    const std::string k = "plant.cabinet";
+    r.keys(c, k, {"door_plane_point", "door_width", "door_height", "handle_offset", "hinge_damping", "door_B_stiffness"});
+    CabinetOptions& cab = o.cabinet;
+    cab.enabled = true;
+    if (c["door_plane_point"]) cab.door_plane_point = r.vector(c["door_plane_point"], k + ".door_plane_point", 3);
+    if (c["door_width"]) cab.door_width = r.positive(c["door_width"], k + ".door_width");
+    if (c["door_height"]) cab.door_height = r.positive(c["door_height"], k + ".door_height");
+    if (c["handle_offset"]) cab.handle_offset = r.number(c["handle_offset"], k + ".handle_offset");
+    if (c["hinge_damping"]) cab.hinge_damping = r.non_negative(c["hinge_damping"], k + ".hinge_damping");
+    if (c["door_B_stiffness"]) cab.door_B_stiffness = r.non_negative(c["door_B_stiffness"], k + ".door_B_stiffness");
+  }
+}
+
+void read_task(const Reader& r, const YAML::Node& t, Scenario& s) {
+  r.keys(t, "task", {"position_axes", "orientation_axes", "wrench", "trajectory"}, {"position_axes", "wrench"});
+  s.position_axes = selection(r, t["position_axes"], "task.position_axes");
+  if (t["orientation_axes"]) s.orientation_axes = selection(r, t["orientation_axes"], "task.orientation_axes");
+  s.wrench = r.vector(t["wrench"], "task.wrench", 6);
+  if (const YAML::Node tr = t["trajectory"]) {
+    const std::string k = "task.trajectory";
+    r.keys(tr, k, {"axis", "kind", "amplitude", "omega", "phase_deg"}, {"axis", "kind"});
+    s.trajectory.axis = r.integer(tr["axis"], k + ".axis", 0, 5);
+    s.trajectory.kind = r.choice<TrajectoryKind>(tr["kind"], k + ".kind");
+    if (tr["amplitude"]) s.trajectory.amplitude = r.number(tr["amplitude"], k + ".amplitude");
+    if (tr["omega"]) s.trajectory.omega = r.number(tr["omega"], k + ".omega");
+    if (tr["phase_deg"]) s.trajectory.phase_deg = r.number(tr["phase_deg"], k + ".phase_deg");
+  }
+}
+
+void read_sensor(const Reader& r, const YAML::Node& se, Scenario& s) {
+  r.keys(se, "sensor", {"frame", "tool_links", "noise_N", "noise_Nm", "delay_cycles", "offset"});
+  SensorSpec& o = s.sensor;
+  if (se["frame"]) o.frame = r.text(se["frame"], "sensor.frame");
+  if (se["tool_links"]) o.tool_links = r.strings(se["tool_links"], "sensor.tool_links");
+  if (se["noise_N"]) o.noise_N = r.non_negative(se["noise_N"], "sensor.noise_N");
+  if (se["noise_Nm"]) o.noise_Nm = r.non_negative(se["noise_Nm"], "sensor.noise_Nm");
+  if (se["delay_cycles"]) o.delay_cycles = r.integer(se["delay_cycles"], "sensor.delay_cycles", 0, 100);
+  if (se["offset"]) s.plant.ft_offset = r.vector(se["offset"], "sensor.offset", 6);
+}
+
+void read_reference_task(const Reader& r, const YAML::Node& rt, Scenario& s) {
+  r.keys(rt, "reference_task", {"kind", "amplitude_deg", "period_s", "start_s", "kp", "kd"}, {"kind", "kp", "kd"});
+  r.choice(rt["kind"], "reference_task.kind", {"door"});
+  if (!s.plant.cabinet.enabled) r.fail("reference_task", "kind 'door' needs plant.cabinet");
+  ReferenceTask& t = s.reference_task;
+  t.enabled = true;
+  if (rt["amplitude_deg"]) t.amplitude_deg = r.number(rt["amplitude_deg"], "reference_task.amplitude_deg");
+  if (rt["period_s"]) t.period_s = r.positive(rt["period_s"], "reference_task.period_s");
+  if (rt["start_s"]) t.start_s = r.number(rt["start_s"], "reference_task.start_s");
+  t.kp = r.vector(rt["kp"], "reference_task.kp", 6);
+  t.kd = r.vector(rt["kd"], "reference_task.kd", 6);
+}
+
+// Every (configuration, rate, disturbance) of one runs[] entry.
+void read_run(const Reader& r, const YAML::Node& n, const std::string& k, Scenario& s, std::set<std::string>& names) {
+  r.keys(n, k, {"name", "configuration", "rate_hz", "disturbance", "jacobian", "drive"}, {"configuration"});
+  const std::vector<std::string> configurations = r.strings(n["configuration"], k + ".configuration");
+  for (const std::string& conf : configurations) {
+    if (!s.configurations.count(conf)) r.fail(k + ".configuration", "names no configuration ('" + conf + "')");
+  }
+  const std::vector<double> rates =
+      !n["rate_hz"] ? std::vector<double>{125.0}
+                    : (n["rate_hz"].IsSequence() ? r.numbers(n["rate_hz"], k + ".rate_hz", 0.0, true)
+                                                 : std::vector<double>{r.positive(n["rate_hz"], k + ".rate_hz")});
+  for (double rate : rates) {
+    const double steps = 1.0 / (rate * s.plant.timestep);
+    if (std::abs(steps - std::round(steps)) > 1e-9 || steps < 1) {
+      r.fail(k + ".rate_hz", "the control period must be a whole number of plant steps");
+    }
+  }
+  const std::vector<std::string> disturbances =
+      n["disturbance"] ? r.strings(n["disturbance"], k + ".disturbance") : std::vector<std::string>{"none"};
+  for (const std::string& d : disturbances) {
+    if (!s.disturbances.count(d)) r.fail(k + ".disturbance", "names no disturbance ('" + d + "')");
+  }
+  RunSpec run;
+  if (n["jacobian"]) run.jacobian = r.choice<RelativeJacobian>(n["jacobian"], k + ".jacobian");
+  if (n["drive"]) run.plant_drive = r.boolean(n["drive"], k + ".drive");
+  const std::string jacobian = !run.jacobian ? "" : (*run.jacobian == RelativeJacobian::relative ? "_JR" : "_JpR");
+  const std::string plant = run.plant_drive && !*run.plant_drive && s.plant.drive ? "_ideal" : "";
+  const bool single = configurations.size() == 1 && rates.size() == 1 && disturbances.size() == 1;
+  for (const std::string& conf : configurations) {
+    for (double rate : rates) {
+      for (const std::string& d : disturbances) {
+        run.configuration = conf;
+        run.rate_hz = rate;
+        run.disturbance = d;
+        run.name = n["name"] && single ? r.text(n["name"], k + ".name")
+                                       : conf + jacobian + "_" + std::to_string(static_cast<int>(std::lround(rate))) +
+                                             "hz_" + d + plant;
+        if (!names.insert(run.name).second) r.fail(k, "duplicate run name '" + run.name + "'");
+        s.runs.push_back(run);
+      }
+    }
+  }
+}
+
+// Joints of both arms of a setup (joint-space settings are sized by it).
+int setup_dof(const std::string& setup_path) {
+  const DualArmSetup setup = load_dual_arm_setup(setup_path);
+  int dof = 0;
+  for (const ArmSetup* arm : {&setup.arm_A, &setup.arm_B}) {
+    dof += static_cast<int>(load_arm_description(arm->urdf, arm->base_link, arm->tip_link).info().joint_names.size());
+  }
+  return dof;
+}
+
+}  // namespace
+
+double Trajectory::value(double t) const {
+  const double phi = phase_deg * M_PI / 180.0;
+  switch (kind) {
+    case TrajectoryKind::sin: return amplitude * std::sin(omega * t + phi);
+    case TrajectoryKind::cos_difference: return amplitude * (std::cos(omega * t) - std::cos(omega * t - phi));
+    case TrajectoryKind::none: break;
+  }
+  return 0.0;
+}
+
+double Trajectory::velocity(double t) const {
+  const double phi = phase_deg * M_PI / 180.0;
+  switch (kind) {
+    case TrajectoryKind::sin: return amplitude * omega * std::cos(omega * t + phi);
+    case TrajectoryKind::cos_difference: return -amplitude * omega * (std::sin(omega * t) - std::sin(omega * t - phi));
+    case TrajectoryKind::none: break;
+  }
+  return 0.0;
+}
+
+double Trajectory::acceleration(double t) const { return -omega * omega * value(t); }
+
+Scenario load_scenario(const std::string& path) {
+  const Reader r = Reader::load(path, "scenario");
+  const YAML::Node& root = r.root();
+  std::set<std::string> sections = {"scenario", "setup", "duration_s", "settle_s", "force_ramp_s", "plant", "initial",
+                                    "task", "sensor", "reference_task", "configurations", "disturbances", "runs"};
+  sections.insert(std::begin(kVisionSections), std::end(kVisionSections));
+  r.keys(root, "", sections, {"scenario", "setup", "duration_s", "initial", "task", "configurations", "runs"});
+  Scenario s;
+  s.path = path;
+  s.name = r.text(root["scenario"], "scenario");
+  s.setup_path = r.path(root["setup"], "setup");
+  s.duration_s = r.positive(root["duration_s"], "duration_s");
+  if (root["settle_s"]) s.settle_s = r.number(root["settle_s"], "settle_s");
+  if (s.settle_s < 0 || s.settle_s >= s.duration_s) r.fail("settle_s", "must be in [0, duration_s)");
+  if (root["force_ramp_s"]) s.force_ramp_s = r.non_negative(root["force_ramp_s"], "force_ramp_s");
+  if (root["plant"]) read_plant(r, root["plant"], s);
+  r.keys(root["initial"], "initial", {"gripper", "relative"}, {"gripper", "relative"});
+  s.gripper_in_world = r.pose(root["initial"]["gripper"], "initial.gripper");
+  s.relative_initial = r.pose(root["initial"]["relative"], "initial.relative");
+  read_task(r, root["task"], s);
+  if (root["sensor"]) read_sensor(r, root["sensor"], s);
+  if (root["reference_task"]) read_reference_task(r, root["reference_task"], s);
+
+  if (!root["configurations"].IsMap() || root["configurations"].size() == 0) r.fail("configurations", "must be a non-empty mapping");
+  const int dof = setup_dof(s.setup_path);
+  for (const auto& kv : root["configurations"]) {
+    const std::string name = Reader::one_line(kv.first);
+    s.configurations[name] = read_configuration(r, kv.second, "configurations." + name, name, dof);
+  }
+  read_vision_task(r, root, dof, s);
+  s.disturbances["none"] = DisturbanceSpec{};
+  s.disturbances["none"].name = "none";
+  if (const YAML::Node d = root["disturbances"]) {
+    if (!d.IsMap()) r.fail("disturbances", "must be a mapping");
+    for (const auto& kv : d) {
+      const std::string name = Reader::one_line(kv.first);
+      s.disturbances[name] = read_disturbance(r, kv.second, "disturbances." + name, name);
+    }
+  }
+  if (!root["runs"].IsSequence() || root["runs"].size() == 0) r.fail("runs", "must be a non-empty list");
+  std::set<std::string> names;
+  for (std::size_t i = 0; i < root["runs"].size(); ++i) {
+    read_run(r, root["runs"][i], "runs[" + std::to_string(i) + "]", s, names);
+  }
+  return s;
+}
+
+const RunSpec& find_run(const Scenario& s, const std::string& name) {
+  for (const RunSpec& r : s.runs) {
+    if (r.name == name) return r;
+  }
+  throw Error("no run '" + name + "' in " + s.path);
+}
+
+void set_duration(Scenario& s, double duration_s) {
+  if (!(duration_s > 0.0) || !std::isfinite(duration_s)) throw Error("--duration must be > 0");
+  s.duration_s = duration_s;
+  if (s.settle_s >= s.duration_s) s.settle_s = 0.5 * s.duration_s;
+}
+
+}  // namespace reldyn::experiment

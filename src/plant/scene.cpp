@@ -1,0 +1,171 @@
+#include "scene.hpp"
+
+#include <mujoco/mujoco.h>
+
+#include "reldyn/core/error.hpp"
+
+namespace reldyn::sim {
+
+using namespace reldyn::experiment;  // the scenario's types
+
+using mjcf::add;
+using mjcf::fmt;
+using mjcf::XMLElement;
+
+namespace {
+
+// A geom the sponge touches: compliant contact (docs/control.md) with the sponge's friction.
+void contact_surface(const PlantOptions& o, XMLElement* g) {
+  g->SetAttribute("contype", 0);
+  g->SetAttribute("conaffinity", 1);
+  g->SetAttribute("condim", 3);
+  g->SetAttribute("friction", (fmt(o.sponge_friction) + " 0.005 0.0001").c_str());
+  g->SetAttribute("solref", o.contact_solref.c_str());
+  g->SetAttribute("solimp", o.contact_solimp.c_str());
+}
+
+XMLElement* arm_body(Scene& scene, const char* prefix, const std::string& link) {
+  XMLElement* body = mjcf::find_body(scene.world, prefix + link);
+  if (!body) throw Error("plant: link '" + link + "' not found in the combined model");
+  return body;
+}
+
+const char* kNoCollision[] = {"contype", "conaffinity"};
+
+XMLElement* visual(Scene& s, XMLElement* parent, mjcf::Attributes attributes) {
+  XMLElement* g = add(s.doc, parent, "geom", attributes);
+  for (const char* a : kNoCollision) g->SetAttribute(a, 0);
+  return g;
+}
+
+}  // namespace
+
+void import_arms(const DualArmSetup& setup, Scene& scene) {
+  const mjcf::TempFile urdf(".urdf", combined_urdf(mounted_arms(setup)));
+  char error[1000] = "";
+  mjModel* m = mj_loadXML(urdf.path.c_str(), nullptr, error, sizeof(error));
+  if (!m) throw Error(std::string("MuJoCo cannot load the combined URDF: ") + error);
+  const mjcf::TempFile saved(".xml");
+  const int ok = mj_saveLastXML(saved.path.c_str(), m, error, sizeof(error));
+  mj_deleteModel(m);
+  if (!ok) throw Error(std::string("MuJoCo cannot save the combined model: ") + error);
+  if (scene.doc.LoadFile(saved.path.c_str()) != tinyxml2::XML_SUCCESS) throw Error("cannot parse MuJoCo's MJCF");
+  scene.root = scene.doc.FirstChildElement("mujoco");
+  scene.world = scene.root->FirstChildElement("worldbody");
+}
+
+void set_physics(const PlantOptions& o, const Vector3& gravity, Scene& s) {
+  mjcf::child(s.doc, s.root, "compiler", true)->SetAttribute("inertiafromgeom", "false");
+  XMLElement* option = mjcf::child(s.doc, s.root, "option");
+  option->SetAttribute("timestep", fmt(o.timestep).c_str());
+  option->SetAttribute("cone", "elliptic");
+  option->SetAttribute("gravity", fmt(gravity).c_str());
+  XMLElement* size = mjcf::child(s.doc, s.root, "size");
+  size->SetAttribute("njmax", 1000);
+  size->SetAttribute("nconmax", 200);
+  XMLElement* visual_options = mjcf::child(s.doc, s.root, "visual");
+  add(s.doc, visual_options, "global", {{"offwidth", "1280"}, {"offheight", "720"}});
+  add(s.doc, visual_options, "quality", {{"shadowsize", "2048"}});
+  // Arm geoms never collide (only the sponge and the task surfaces do).
+  mjcf::for_each(s.world, "geom", [](XMLElement* g) {
+    for (const char* a : kNoCollision) g->SetAttribute(a, 0);
+    if (!g->Attribute("group")) g->SetAttribute("group", 1);
+    if (!g->Attribute("rgba")) g->SetAttribute("rgba", "0.85 0.45 0.1 1");
+  });
+}
+
+void add_room(Scene& s) {
+  add(s.doc, s.world, "light", {{"pos", "1.5 0.5 3"}, {"dir", "-0.4 -0.1 -1"}, {"diffuse", "0.8 0.8 0.8"}, {"castshadow", "true"}});
+  add(s.doc, s.world, "light", {{"pos", "-1 -1 3"}, {"dir", "0.3 0.3 -1"}, {"diffuse", "0.3 0.3 0.3"}, {"castshadow", "false"}});
+  visual(s, s.world, {{"name", "floor"}, {"type", "plane"}, {"size", "3 3 0.1"}, {"rgba", "0.55 0.58 0.62 1"}});
+  visual(s, s.world, {{"name", "torso"}, {"type", "box"}, {"pos", "-0.12 0 0.97"}, {"size", "0.1 0.16 0.12"}, {"rgba", "0.3 0.3 0.35 1"}});
+  visual(s, s.world, {{"name", "pillar"}, {"type", "cylinder"}, {"pos", "-0.12 0 0.43"}, {"size", "0.06 0.43"}, {"rgba", "0.3 0.3 0.35 1"}});
+  add(s.doc, s.world, "camera", {{"name", "front"}, {"pos", "1.9 -0.35 1.45"}, {"xyaxes", "0.18 0.98 0 -0.3 0.06 0.95"}, {"fovy", "45"}});
+  add(s.doc, s.world, "camera", {{"name", "side"}, {"pos", "0.6 -1.8 1.4"}, {"xyaxes", "1 0 0 0 0.3 0.95"}, {"fovy", "45"}});
+}
+
+void add_tool(const DualArmSetup& setup, const PlantOptions& o, Scene& s) {
+  add(s.doc, arm_body(s, kCombinedPrefixA, setup.arm_A.tip_link), "site", {{"name", "gripper_tcp"}, {"size", "0.005"}, {"rgba", "0 1 0 1"}});
+  add(s.doc, arm_body(s, kCombinedPrefixB, setup.arm_B.tip_link), "site", {{"name", "sponge_tcp"}, {"size", "0.005"}, {"rgba", "0 0 1 1"}});
+  add(s.doc, arm_body(s, kCombinedPrefixB, o.sensor_body), "site", {{"name", "ft"}, {"size", "0.004"}});
+  XMLElement* sponge = add(s.doc, arm_body(s, kCombinedPrefixB, o.tool_geom_link), "geom",
+                           {{"name", "sponge_geom"}, {"type", "ellipsoid"}, {"size", fmt(o.sponge_semi_axes)},
+                            {"pos", fmt(o.sponge_centre)}, {"rgba", "0.95 0.85 0.2 1"}});
+  contact_surface(o, sponge);
+  sponge->SetAttribute("contype", 1);
+  sponge->SetAttribute("conaffinity", 0);
+}
+
+XMLElement* add_bar(const PlantOptions& o, const Vector3& centre, XMLElement* body, Scene& s) {
+  const ChainOptions& c = o.chain;
+  const TipLoad load = c.load();
+  add(s.doc, body, "inertial", {{"pos", fmt(centre)}, {"mass", fmt(std::max(c.mass, 1e-9))},
+                                {"diaginertia", fmt(Vector3((load.inertia.diagonal().array() + 1e-9).matrix()))}});
+  XMLElement* surface = add(s.doc, body, "geom", {{"name", "chain_surface"}, {"type", "box"}, {"pos", fmt(centre)},
+      {"size", fmt(Vector3(c.half_width, c.half_width, 0.5 * c.length))}, {"rgba", "0.5 0.5 0.55 0.35"}, {"group", "2"}});
+  contact_surface(o, surface);
+  // Visible chain links along the bar.
+  const int links = static_cast<int>(c.length / 0.035);
+  for (int k = 0; k < links; ++k) {
+    const double z = -0.5 * c.length + (k + 0.5) * c.length / links;
+    visual(s, body, {{"type", "box"}, {"pos", fmt(Vector3(centre + Vector3(0, 0, z)))},
+                     {"size", k % 2 ? fmt(Vector3(0.004, 0.013, 0.02)) : fmt(Vector3(0.013, 0.004, 0.02))},
+                     {"rgba", "0.45 0.45 0.48 1"}});  // dark steel: not foam-bright
+  }
+  return surface;
+}
+
+void add_chain(const DualArmSetup& setup, const PlantOptions& o, Scene& s) {
+  XMLElement* bar = add(s.doc, arm_body(s, kCombinedPrefixA, setup.arm_A.tip_link), "body", {{"name", "chain"}, {"pos", fmt(o.chain.load().com)}});
+  add_bar(o, Vector3::Zero(), bar, s);
+}
+
+namespace {
+
+// One hinged door: hinge at `hinge`, the door extending `side` (±1) along world y from it.
+XMLElement* add_door(Scene& s, const char* name, const Vector3& hinge, double side, const CabinetOptions& c) {
+  const double t = 0.02, w = c.door_width;
+  XMLElement* door = add(s.doc, s.world, "body", {{"name", name}, {"pos", fmt(hinge)}});
+  const Vector3 centre(0.5 * t, side * 0.5 * w, 0);
+  add(s.doc, door, "inertial", {{"pos", fmt(centre)}, {"mass", "2"}, {"diaginertia", "0.08 0.06 0.02"}});
+  return door;
+}
+
+}  // namespace
+
+void add_cabinet(const DualArmSetup& setup, const PlantOptions& o, Scene& s) {
+  // "front" looks at the cabinet's back: this one looks over the robot's shoulder at the doors.
+  add(s.doc, s.world, "camera", {{"name", "cabinet"}, {"pos", "-0.7 -0.9 1.9"}, {"xyaxes", "0.562 -0.827 0 0.440 0.299 0.847"}, {"fovy", "50"}});
+  const CabinetOptions& c = o.cabinet;
+  const double t = 0.02, w = c.door_width, h = c.door_height;
+  const Vector3& p = c.door_plane_point;
+  visual(s, s.world, {{"name", "carcass"}, {"type", "box"}, {"pos", fmt(Vector3(p.x() + t + 0.2, p.y(), p.z()))},
+                      {"size", fmt(Vector3(0.2, w + 0.02, 0.5 * h + 0.02))}, {"rgba", "0.55 0.4 0.25 1"}});
+  visual(s, s.world, {{"name", "cabinet_leg"}, {"type", "box"}, {"pos", fmt(Vector3(p.x() + t + 0.2, p.y(), 0.5 * (p.z() - 0.5 * h)))},
+                      {"size", fmt(Vector3(0.18, w, 0.5 * (p.z() - 0.5 * h) - 0.01))}, {"rgba", "0.45 0.32 0.2 1"}});
+  const Vector3 panel_size(0.5 * t, 0.5 * w - 0.002, 0.5 * h);
+  // Door A (reference arm's door, +y side, hinge on its outer edge, opens towards −x: θ < 0).
+  XMLElement* da = add_door(s, "door_A", Vector3(p.x(), p.y() + w, p.z()), -1.0, c);
+  add(s.doc, da, "joint", {{"name", "door_A_hinge"}, {"type", "hinge"}, {"axis", "0 0 1"}, {"limited", "true"},
+                           {"range", "-1.7 0"}, {"damping", fmt(c.hinge_damping)}});
+  visual(s, da, {{"type", "box"}, {"pos", fmt(Vector3(0.5 * t, -0.5 * w, 0))}, {"size", fmt(panel_size)}, {"rgba", "0.75 0.6 0.4 1"}});
+  visual(s, da, {{"type", "capsule"}, {"fromto", fmt(Vector3(-c.handle_offset, -(w - 0.05), -0.08)) + " " + fmt(Vector3(-c.handle_offset, -(w - 0.05), 0.08))},
+                 {"size", "0.008"}, {"rgba", "0.2 0.2 0.2 1"}});
+  // Door B (the wiped one, −y side), shut against its stop at θ = 0 by a spring; opens towards −x: θ > 0.
+  XMLElement* db = add_door(s, "door_B", Vector3(p.x(), p.y() - w, p.z()), 1.0, c);
+  add(s.doc, db, "joint", {{"name", "door_B_hinge"}, {"type", "hinge"}, {"axis", "0 0 1"}, {"limited", "true"},
+                           {"range", "0 1.7"}, {"damping", fmt(c.hinge_damping)}, {"stiffness", fmt(c.door_B_stiffness)}});
+  XMLElement* surface = add(s.doc, db, "geom", {{"name", "door_B_surface"}, {"type", "box"}, {"pos", fmt(Vector3(0.5 * t, 0.5 * w, 0))},
+                                                {"size", fmt(panel_size)}, {"rgba", "0.8 0.65 0.45 1"}});
+  contact_surface(o, surface);
+  add(s.doc, mjcf::child(s.doc, s.root, "equality"), "connect",
+      {{"name", "handle"}, {"body1", kCombinedPrefixA + setup.arm_A.tip_link}, {"body2", "door_A"}, {"anchor", "0 0 0"}, {"solref", "0.02 1"}});
+}
+
+std::string to_text(const Scene& s) {
+  tinyxml2::XMLPrinter printer;
+  s.doc.Print(&printer);
+  return printer.CStr();
+}
+
+}  // namespace reldyn::sim
