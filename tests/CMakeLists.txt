@@ -53,6 +53,12 @@ if(RELDYN_BUILD_PYTHON)
   set_tests_properties(python python_sweeps PROPERTIES
     ENVIRONMENT "PYTHONPATH=${CMAKE_BINARY_DIR}/python;RELDYN_CLI=$<TARGET_FILE:reldyn_cli>;RELDYN_NATIVE_ARCH=$<BOOL:${RELDYN_NATIVE_ARCH}>")
   set_tests_properties(python_sweeps PROPERTIES TIMEOUT 300)
+  # Documentation that cannot drift: every scenario key and controller setting in
+  # docs/scenario-files.md (against the loader and the settings table), every public header in
+  # docs/api/mainpage.md.
+  add_test(NAME docs COMMAND /usr/bin/python3 -m pytest -q ${CMAKE_CURRENT_SOURCE_DIR}/scenario_reference_test.py
+    ${CMAKE_CURRENT_SOURCE_DIR}/docs_test.py WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
+  set_tests_properties(docs PROPERTIES ENVIRONMENT "PYTHONPATH=${CMAKE_BINARY_DIR}/python")
 endif()
 
 # cmake --install into a temporary prefix, then examples/ built against it as an outside project.

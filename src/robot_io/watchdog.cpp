@@ -91,7 +91,7 @@ const char* Watchdog::arm_problem(int arm, const ArmReading& r) {
   return nullptr;
 }
 
-const char* Watchdog::ft_problem(const FtReading& r) {
+const char* Watchdog::ft_problem(const FtSensorState& r) {
   if (!(r.age_s <= config_.max_ft_age_s))
     return say("F/T: newest sample %.4g ms old (limit %.4g ms)", 1e3 * r.age_s, 1e3 * config_.max_ft_age_s);
   if (r.status != 0) return say("F/T: sensor status 0x%08x", static_cast<unsigned>(r.status));

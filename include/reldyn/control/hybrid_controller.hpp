@@ -135,7 +135,6 @@ class HybridControllerModel {
   const Matrix6& kp_matrix() const { return kp_; }
   const Matrix6& kv_matrix() const { return kv_; }
   const Matrix6& kp_force_matrix() const { return kp_force_; }
-  const Matrix6& ki_force_matrix() const { return ki_force_; }
   const Matrix6& kd_force_matrix() const { return kd_force_; }
   /// blkdiag(R_R, R_R): {2} coordinates to task coordinates.
   const Matrix6& task_rotation6() const { return task_rotation6_; }

@@ -166,7 +166,6 @@ class TaskSequencer {
   void abort(const char* why);
 
   TaskPhase phase() const { return phase_; }
-  double phase_start() const { return phase_start_; }
   bool wants_frames() const { return phase_ == TaskPhase::perceive; }
   bool grip_requested() const { return grip_requested_; }
   const TaskPlan& plan() const { return plan_; }          ///< valid from `approach` on

@@ -54,7 +54,8 @@ struct ArmReading {
   JointValues torque{};      ///< N·m: the additional torque the controller asks for this cycle
 };
 
-struct FtReading {
+/// The F/T sensor as the watchdog sees it (the controller's reading is reldyn::FtReading).
+struct FtSensorState {
   double age_s = 0.0;        ///< since the newest sample arrived
   std::uint32_t status = 0;  ///< the sensor's status word, 0 = healthy
   std::array<double, 6> wrench{};  ///< N, N·m
@@ -63,7 +64,7 @@ struct FtReading {
 struct WatchdogInput {
   double time_s = 0.0;  ///< monotonic
   std::array<ArmReading, kArmCount> arms;
-  FtReading ft;
+  FtSensorState ft;
   bool allow_commanding = true;        ///< false: stay in monitor (a dry run); read in monitor only
   bool stop_requested = false;         ///< the run ends (duration, Ctrl-C)
   const char* stop_reason = nullptr;   ///< e.g. "interrupted (Ctrl-C)"; nullptr: a normal end
@@ -91,7 +92,7 @@ class Watchdog {
   const char* stop_request(const WatchdogInput& input);
   const char* find_problem(const WatchdogInput& input);
   const char* arm_problem(int arm, const ArmReading& reading);
-  const char* ft_problem(const FtReading& reading);
+  const char* ft_problem(const FtSensorState& reading);
   const char* say(const char* format, ...) __attribute__((format(printf, 2, 3)));
   void start_ramp_down(double time_s, const char* reason, bool fault);
   void monitor(const WatchdogInput& input);
