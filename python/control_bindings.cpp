@@ -97,7 +97,7 @@ class PyController {
     return out;
   }
 
-  void reset(const VectorX& q) { controller_->reset(checked("--q", q, dual_arm_.dof())); }
+  void reset(const VectorX& q) { controller_->reset(checked("q", q, dual_arm_.dof())); }
 
   // The last step's fault text (static in the controller), or None.
   py::object fault() const {
@@ -113,8 +113,8 @@ class PyController {
     const Eigen::Index n = dual_arm_.dof();
     // Measurements (joint state, F/T reading) may be non-finite: the controller's fault
     // handling takes over (fault, faults). Only their sizes are bad input.
-    const VectorX qv = measured("--q", q, n);
-    const VectorX dqv = measured("--dq", dq, n);
+    const VectorX qv = measured("q", q, n);
+    const VectorX dqv = measured("dq", dq, n);
     RelativeTarget target;
     target.position = checked("position", position, 3);
     if (rotation) {

@@ -1,7 +1,8 @@
 // The extension module reldyn._reldyn, which the package `reldyn` re-exports whole
 // (python/reldyn/__init__.py): the dual arm from a setup file, its modular terms and the eq. (6)
 // torque, as numpy arrays. It mirrors `reldyn terms` (docs/cli.md): the same keys, the same
-// defaults, and reldyn.Error with the very message the CLI prints after "reldyn: error: ".
+// defaults, and reldyn.Error with the message the CLI prints after "reldyn: error: ", naming
+// the Python argument (q) where the CLI names its option (--q).
 #include <pybind11/eigen.h>
 #include <pybind11/pybind11.h>
 #include <pybind11/stl.h>
@@ -40,8 +41,8 @@ class PyDualArm {
   TermsReport terms(const VectorX& q, const std::optional<VectorX>& dq, const std::optional<VectorX>& u,
                     const std::string& singularity, double min_eigenvalue) {
     const OperationalSpaceOptions options = parse_options("relative", "exact", singularity, min_eigenvalue);
-    const Vector6 u6 = checked("--u", u, 6);
-    return terms_report(setup_, dual_arm_, data_, checked("--q", q, dof()), checked("--dq", dq, dof()), u6, options);
+    const Vector6 u6 = checked("u", u, 6);
+    return terms_report(setup_, dual_arm_, data_, checked("q", q, dof()), checked("dq", dq, dof()), u6, options);
   }
 
   VectorX torque(const VectorX& q, const std::optional<VectorX>& dq, const std::optional<VectorX>& u,
@@ -50,8 +51,8 @@ class PyDualArm {
     OperationalSpaceOptions options = parse_options(jacobian, inertia, singularity, min_eigenvalue);
     options.dc_inverse = false;  // the torque does not need J̄
     compute(q, dq, options);
-    const Vector6 u6 = checked("--u", u, 6);
-    const VectorX t0 = checked("--tau0", tau0, dof());
+    const Vector6 u6 = checked("u", u, 6);
+    const VectorX t0 = checked("tau0", tau0, dof());
     VectorX tau(dof());
     relative_torque(data_.arm_A, data_.arm_B, data_.relative, u6, t0, tau);
     return tau;
@@ -61,8 +62,8 @@ class PyDualArm {
 
  private:
   void compute(const VectorX& q, const std::optional<VectorX>& dq, const OperationalSpaceOptions& options) {
-    const VectorX qv = checked("--q", q, dof());
-    const VectorX dqv = checked("--dq", dq, dof());
+    const VectorX qv = checked("q", q, dof());
+    const VectorX dqv = checked("dq", dq, dof());
     dual_arm_.compute(qv, dqv, options, data_);
   }
 

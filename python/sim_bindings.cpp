@@ -51,7 +51,11 @@ py::dict log_dict(const experiment::MemoryLog& log) {
 py::tuple run_scenario(const std::string& path, const std::optional<std::string>& run,
                        const std::optional<double>& duration) {
   experiment::Scenario s = experiment::load_scenario(path);
-  if (duration) experiment::set_duration(s, *duration);  // as `reldyn sim --duration`
+  if (duration) {
+    // Checked here so that the message names the Python argument, not the CLI's option.
+    if (!(*duration > 0.0 && std::isfinite(*duration))) throw Error("duration must be > 0 and finite");
+    experiment::set_duration(s, *duration);  // as `reldyn sim --duration`
+  }
   const experiment::RunSpec& spec = run ? experiment::find_run(s, *run) : s.runs.front();
   experiment::MemoryLog log;
   sim::RunOptions options;

@@ -175,14 +175,20 @@ TEST(BadModels, PrismaticJointWorksInEveryBackend) {
   expect_backends_agree(write_temp("regular.urdf", arm_urdf(kRegular, kRegular, kRegular, kRegular)));
 }
 
-// A link without <inertial> (a "virtual" link, here one that still has collision geometry,
-// which MuJoCo alone would otherwise turn into mass) is a massless rigid body: fine as long as
-// something further out carries mass.
+// A moving link without <inertial> (a "virtual" link, with or without collision geometry, which
+// MuJoCo alone would turn into mass) is an error in every backend, naming the file and the link:
+// KDL and the fast backend would otherwise move it as massless, and MuJoCo refuses it.
+TEST(BadModels, MovingLinkWithoutInertialIsAnError) {
+  for (const bool geometry : {true, false}) {
+    const std::string file = geometry ? "no_inertial_with_geometry.urdf" : "no_inertial_no_geometry.urdf";
+    expect_error_everywhere(write_temp(file, arm_urdf(kRegular, LinkSpec{"", geometry}, kRegular, kRegular)),
+                            {file, "link 'l2' moves with joint 'j2' but has no <inertial>"});
+  }
+}
+
+// A link declared massless (an <inertial> of mass 0) is a massless rigid body: fine as long as
+// something further out carries mass (MuJoCo refuses it: a moving body needs mass).
 TEST(BadModels, ZeroMassLinkInsideTheChainWorks) {
-  expect_backends_agree(
-      write_temp("zero_mass_with_geometry.urdf", arm_urdf(kRegular, LinkSpec{"", true}, kRegular, kRegular)), false);
-  expect_backends_agree(
-      write_temp("zero_mass_no_geometry.urdf", arm_urdf(kRegular, LinkSpec{"", false}, kRegular, kRegular)), false);
   expect_backends_agree(write_temp("explicit_zero_mass.urdf",
                                    arm_urdf(kRegular, LinkSpec{inertial(0.0, kNoRotationalInertia), true}, kRegular, kRegular)),
                         false);
@@ -200,11 +206,29 @@ TEST(BadModels, InertialessLinksWork) {
 
 // Nothing moves with j3: A has a zero row and column at every q.
 TEST(BadModels, MasslessChainEndIsAnError) {
+  const LinkSpec massless{inertial(0.0, kNoRotationalInertia), true};
   const LinkSpec none{"", true};
-  expect_error_everywhere(write_temp("massless_end.urdf", arm_urdf(kRegular, kRegular, none, none)),
+  expect_error_everywhere(write_temp("massless_end.urdf", arm_urdf(kRegular, kRegular, massless, none)),
                           {"massless_end.urdf", "joint 'j3' moves no mass", "'l3'"});
-  expect_error_everywhere(write_temp("massless_all.urdf", arm_urdf(none, none, none, none)),
+  expect_error_everywhere(write_temp("massless_all.urdf", arm_urdf(massless, massless, massless, massless)),
                           {"joint 'j3' moves no mass"});
+}
+
+// urdfdom's reason (it prints it only through console_bridge) is the error's, naming the
+// joint or link, on one line.
+TEST(BadModels, UrdfdomRejectionSaysWhy) {
+  std::string text = arm_urdf(kRegular, kRegular, kRegular, kRegular);
+  std::string missing_child = text;
+  missing_child.replace(missing_child.find("<child link=\"l2\"/>"), std::string("<child link=\"l2\"/>").size(), "");
+  expect_error_everywhere(write_temp("no_child.urdf", missing_child), {"no_child.urdf", "is not a valid URDF", "j2"});
+  std::string unknown_child = text;
+  unknown_child.replace(unknown_child.find("<child link=\"l3\"/>"), std::string("<child link=\"l3\"/>").size(),
+                        "<child link=\"l9\"/>");
+  expect_error_everywhere(write_temp("unknown_child.urdf", unknown_child), {"unknown_child.urdf", "l9"});
+  std::string bad_mass = text;
+  bad_mass.replace(bad_mass.find("<mass value=\"2\"/>"), std::string("<mass value=\"2\"/>").size(),
+                   "<mass value=\"heavy\"/>");
+  expect_error_everywhere(write_temp("bad_mass.urdf", bad_mass), {"bad_mass.urdf", "is not a valid URDF", "l1"});
 }
 
 TEST(BadModels, UnphysicalInertiasAreErrors) {

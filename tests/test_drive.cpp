@@ -45,7 +45,8 @@ std::string one_joint_setup(const std::string& drive) {
 experiment::PlantOptions drive_options(double timestep = 1e-4) {
   experiment::PlantOptions o;
   o.timestep = timestep;
-  o.sensor_body = o.tool_geom_link = "tip";
+  o.contact_link = o.sensor_frame = "tip";
+  o.tool_links = {"tip"};
   o.drive = true;
   o.robot_controller.latency_cycles = 0;
   o.robot_controller.gravity = false;

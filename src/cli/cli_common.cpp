@@ -8,6 +8,7 @@
 #include <cstdlib>
 #include <vector>
 
+#include "reldyn/core/build_info.hpp"
 #include "reldyn/core/error.hpp"
 #include "files/durable_file.hpp"
 
@@ -129,6 +130,8 @@ int fail(const std::string& program, const std::string& message) {
 }  // namespace
 
 int run_app(const std::string& program, CLI::App& app, int argc, char** argv) {
+  app.set_version_flag("--version", program + " " + version() + " (git " + git_revision() +
+                                        "), kernel clone " + kernel_clone());
   if (!app.get_subcommands({}).empty() && argc > 1 && argv[1][0] != '-') {
     bool known = false;
     for (const auto* sub : app.get_subcommands({})) known |= sub->check_name(argv[1]);

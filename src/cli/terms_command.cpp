@@ -1,7 +1,9 @@
 // `reldyn terms SETUP.yaml --q ... [--dq ...] [--u ...] [--singularity none|clamp|damped]`: every
 // modular term for one configuration, as one JSON object (the contract is in docs/cli.md).
+#include <cmath>
 #include <iostream>
 #include <optional>
+#include <sstream>
 #include <utility>
 
 #include "cli_common.hpp"
@@ -58,6 +60,12 @@ void run_terms(const TermsOptions& options) {
   DualArm dual_arm = make_dual_arm(setup, enum_from_name<ArmBackend>(options.backend));
   OperationalSpaceOptions op;
   op.singularity = enum_from_name<SingularityHandling>(options.singularity);
+  // Checked whatever the singularity handling, as the controller and Python check it.
+  if (!(std::isfinite(options.min_eigenvalue) && options.min_eigenvalue > 0.0)) {
+    std::ostringstream value;
+    value << options.min_eigenvalue;
+    throw Error("--min-eigenvalue must be finite and > 0, got " + value.str());
+  }
   op.min_eigenvalue = options.min_eigenvalue;
   const Eigen::Index n = dual_arm.dof();
   const VectorX q = vector_option("--q", options.q, n);

@@ -173,7 +173,7 @@ const VectorX& TaskSequencer::step(double t, const Eigen::Ref<const VectorX>& q,
 }
 
 void TaskSequencer::confirm_grip() {
-  if (!grip_requested_) throw Error("task sequence: confirm_grip() without a grip request");
+  if (!grip_requested_) throw Error("task sequence: the grip is confirmed, but no grip was requested");
   grip_requested_ = false;
   gripped_ = true;
   controller_.set_payload(plan_.payload);

@@ -8,6 +8,16 @@ target_include_directories(reldyn_core PUBLIC
   $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/include> $<INSTALL_INTERFACE:include>)
 target_link_libraries(reldyn_core PUBLIC Eigen3::Eigen PRIVATE reldyn_warnings)
 target_include_directories(reldyn_core PRIVATE ${PROJECT_SOURCE_DIR}/src)
+# The version and the git revision for `reldyn --version` (build_info.hpp): the revision is
+# read at every build, not at configure time, so that it follows commits.
+set(RELDYN_GENERATED_DIR ${CMAKE_CURRENT_BINARY_DIR}/generated)
+add_custom_target(reldyn_git_revision
+  COMMAND ${CMAKE_COMMAND} -DSOURCE_DIR=${PROJECT_SOURCE_DIR} -DVERSION=${PROJECT_VERSION}
+          -DOUTPUT=${RELDYN_GENERATED_DIR}/reldyn_git_revision.hpp -P ${PROJECT_SOURCE_DIR}/cmake/git_revision.cmake
+  BYPRODUCTS ${RELDYN_GENERATED_DIR}/reldyn_git_revision.hpp
+  VERBATIM)
+add_dependencies(reldyn_core reldyn_git_revision)
+target_include_directories(reldyn_core PRIVATE ${RELDYN_GENERATED_DIR})
 # Eigen's alignment follows the widest vector the compiler may use (16 bytes with SSE2, 32 with
 # AVX, 64 with AVX-512): for fixed-size members, which changes the layout of every struct holding
 # them, and for heap blocks, which above 16 bytes come from its own allocator instead of malloc,

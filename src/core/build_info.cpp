@@ -3,6 +3,7 @@
 #include <Eigen/Core>
 
 #include "core/kernel_clones.hpp"
+#include "reldyn_git_revision.hpp"
 
 namespace reldyn {
 
@@ -17,5 +18,9 @@ const char* kernel_clone() {
   return "none";
 #endif
 }
+
+const char* version() { return RELDYN_VERSION; }
+
+const char* git_revision() { return RELDYN_GIT_REVISION; }
 
 }  // namespace reldyn

@@ -341,7 +341,8 @@ void exact_inertia(const Matrix6& inverse_inertia, const OperationalSpaceOptions
                    OperationalSpaceMatrices& op) {
   const double min_eigenvalue = options.min_eigenvalue;
   if (options.singularity != SingularityHandling::none && !(std::isfinite(min_eigenvalue) && min_eigenvalue > 0.0)) {
-    throw Error("OperationalSpaceOptions::min_eigenvalue must be finite and > 0, got " + std::to_string(min_eigenvalue));
+    throw Error("'min_eigenvalue' must be finite and > 0 with singularity handling clamp or damped, got " +
+                std::to_string(min_eigenvalue));
   }
   const bool positive_definite = invert_positive_6x6(inverse_inertia, op.inertia);
   const double inverse_norm = norm_1(inverse_inertia);

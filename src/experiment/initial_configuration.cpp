@@ -1,7 +1,12 @@
 // The run's initial joint configuration, by inverse kinematics on the controller's own models.
 #include <Eigen/Cholesky>
+#include <Eigen/Geometry>
 #include <Eigen/SVD>
+#include <cmath>
+#include <iomanip>
+#include <limits>
 #include <random>
+#include <sstream>
 
 #include "reldyn/core/error.hpp"
 #include "reldyn/experiment/initial_configuration.hpp"
@@ -55,22 +60,63 @@ double score(ArmModel& arm, const VectorX& q, ArmTerms& terms) {
   return margin + 0.5 * Eigen::JacobiSVD<MatrixX>(terms.jacobian).singularValues().minCoeff();
 }
 
+std::string text(double v, int precision = 3) {
+  std::ostringstream out;
+  out << std::fixed << std::setprecision(precision) << v;
+  return out.str();
+}
+
+// Why the closest attempt missed: its residual and the joint nearest its limit there.
+[[noreturn]] void unreachable(ArmModel& arm, const Pose& target, const Pose& target_world, const std::string& which,
+                              const std::string& key, const VectorX& q, ArmTerms& terms) {
+  arm.compute(q, VectorX::Zero(arm.dof()), terms);
+  const double position_error = (target.position - terms.tip.position).norm();
+  const double angle_error = Eigen::AngleAxisd(terms.tip.rotation.transpose() * target.rotation).angle() * 180.0 / M_PI;
+  const JointLimits& lim = arm.info().limits;
+  Eigen::Index nearest = 0;
+  double margin = std::numeric_limits<double>::infinity();
+  bool upper = false;
+  for (Eigen::Index i = 0; i < q.size(); ++i) {
+    for (const bool up : {false, true}) {
+      const double m = up ? lim.upper(i) - q(i) : q(i) - lim.lower(i);
+      if (m < margin) {
+        margin = m;
+        nearest = i;
+        upper = up;
+      }
+    }
+  }
+  const Vector3& p = target_world.position;
+  throw Error("initial pose of arm " + which + " (" + arm.info().tip_link + " at [" + text(p.x()) + ", " + text(p.y()) +
+              ", " + text(p.z()) + "] m in the world, " + key + ") is not reachable: the closest of 60 inverse-kinematics " +
+              "attempts misses it by " + text(1000.0 * position_error, 1) + " mm and " + text(angle_error, 1) +
+              "°, joint '" + arm.info().joint_names[static_cast<std::size_t>(nearest)] + "' " + text(margin) +
+              " rad from its " + (upper ? "upper" : "lower") + " limit (" + text(upper ? lim.upper(nearest) : lim.lower(nearest)) +
+              " rad)");
+}
+
 // The best of 60 seeded IK attempts for one arm's tip pose in its base frame.
-VectorX solve_ik(ArmModel& arm, const Pose& target, const std::string& which) {
+VectorX solve_ik(ArmModel& arm, const Pose& target, const Pose& target_world, const std::string& which,
+                 const std::string& key) {
   ArmTerms terms(arm.dof());
   std::mt19937 rng(12345);
-  VectorX best;
-  double best_score = -1e9;
+  VectorX best, closest;
+  double best_score = -1e9, closest_error = std::numeric_limits<double>::infinity();
   for (int attempt = 0; attempt < 60; ++attempt) {
     VectorX q = random_start(arm.info().limits, rng);
-    if (descend(arm, target, q, terms) > 1e-6) continue;
+    const double error = descend(arm, target, q, terms);
+    if (error < closest_error) {
+      closest_error = error;
+      closest = q;
+    }
+    if (error > 1e-6) continue;
     const double sc = score(arm, q, terms);
     if (sc > best_score) {
       best_score = sc;
       best = q;
     }
   }
-  if (best.size() == 0) throw Error("initial pose of arm " + which + " is not reachable (inverse kinematics failed)");
+  if (best.size() == 0) unreachable(arm, target, target_world, which, key, closest, terms);
   return best;
 }
 
@@ -81,8 +127,10 @@ VectorX initial_configuration(const Scenario& s) {
   DualArm arm = make_dual_arm(setup, ArmBackend::fast);
   const Pose tool_in_world = s.gripper_in_world * s.relative_initial;
   VectorX q(arm.dof());
-  q << solve_ik(arm.arm_A(), inverse(setup.arm_A.base_in_world) * s.gripper_in_world, "A"),
-      solve_ik(arm.arm_B(), inverse(setup.arm_B.base_in_world) * tool_in_world, "B");
+  q << solve_ik(arm.arm_A(), inverse(setup.arm_A.base_in_world) * s.gripper_in_world, s.gripper_in_world, "A",
+                "initial.gripper"),
+      solve_ik(arm.arm_B(), inverse(setup.arm_B.base_in_world) * tool_in_world, tool_in_world, "B",
+               "initial.gripper * initial.relative");
   return q;
 }
 

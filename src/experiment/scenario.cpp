@@ -1,6 +1,7 @@
 // Scenario files: the strict loader (src/yaml/strict_yaml.hpp).
 #include "reldyn/experiment/scenario.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <set>
 
@@ -77,8 +78,10 @@ ConfigurationSpec read_configuration(const Reader& r, const YAML::Node& n, const
     if (owned != scenario_owned_settings().end()) r.fail(where, "is set by the scenario's " + owned->second);
     const ControllerSetting* setting = find_controller_setting(k);
     if (!item.first.IsScalar() || !setting) r.fail(where, "is not a known key");
+    // Read outside the try: the reader's own errors already name the file and the key.
+    SettingValue value = setting_value(r, item.second, where, *setting);
     try {
-      set_controller_setting(spec.config, *setting, setting_value(r, item.second, where, *setting), dof);
+      set_controller_setting(spec.config, *setting, std::move(value), dof);
     } catch (const Error& e) {
       r.fail(where, e.what());
     }
@@ -129,9 +132,10 @@ DisturbanceSpec read_disturbance(const Reader& r, const YAML::Node& n, const std
 }
 
 void read_plant(const Reader& r, const YAML::Node& p, Scenario& s) {
-  r.keys(p, "plant", {"timestep", "joint_damping", "sponge_friction", "contact_solref", "contact_solimp", "chain", "cabinet",
-                      "drive", "scale", "robot_controller", "stand"});
+  r.keys(p, "plant", {"timestep", "joint_damping", "sponge_friction", "contact_solref", "contact_solimp", "contact_link",
+                      "chain", "cabinet", "drive", "scale", "robot_controller", "stand"});
   PlantOptions& o = s.plant;
+  if (p["contact_link"]) o.contact_link = r.text(p["contact_link"], "plant.contact_link");
   if (p["drive"]) o.drive = r.boolean(p["drive"], "plant.drive");
   if (const YAML::Node k = p["scale"]) {
     r.keys(k, "plant.scale", {"armature", "viscous", "coulomb", "joint_stiffness"});
@@ -266,6 +270,48 @@ void read_run(const Reader& r, const YAML::Node& n, const std::string& k, Scenar
   }
 }
 
+// The sensor and the tool on arm B: links of B, the contact among the tool links; the plant
+// measures the wrench in the controller's sensor frame.
+void check_tool(const Reader& r, Scenario& s) {
+  const DualArmSetup setup = load_dual_arm_setup(s.setup_path);
+  const ArmSetup& B = setup.arm_B;
+  const auto check_link = [&](const std::string& link, const std::string& key) {
+    try {
+      load_arm_description(B.urdf, B.base_link, link);
+    } catch (const Error& e) {
+      r.fail(key, "names no usable link of arm B ('" + link + "'): " + e.what());
+    }
+  };
+  check_link(s.sensor.frame, "sensor.frame");
+  for (std::size_t i = 0; i < s.sensor.tool_links.size(); ++i) {
+    check_link(s.sensor.tool_links[i], "sensor.tool_links[" + std::to_string(i) + "]");
+  }
+  check_link(s.plant.contact_link, "plant.contact_link");
+  const auto& tool = s.sensor.tool_links;
+  if (std::find(tool.begin(), tool.end(), s.plant.contact_link) == tool.end()) {
+    r.fail("plant.contact_link", "'" + s.plant.contact_link + "' is not one of sensor.tool_links (the links beyond the "
+           "F/T sensor): the sensor would not measure the contact");
+  }
+  s.plant.sensor_frame = s.sensor.frame;
+  s.plant.tool_links = s.sensor.tool_links;
+}
+
+// plant.drive (or a run's drive) needs both arms' drive trains in the setup.
+void check_drive(const Reader& r, const Scenario& s) {
+  std::string key = s.plant.drive ? "plant.drive" : "";
+  for (std::size_t i = 0; key.empty() && i < s.runs.size(); ++i) {
+    if (s.runs[i].plant_drive.value_or(false)) key = "runs[" + std::to_string(i) + "].drive";
+  }
+  if (key.empty()) return;
+  const DualArmSetup setup = load_dual_arm_setup(s.setup_path);
+  for (const auto& [name, arm] : {std::pair{"A", &setup.arm_A}, std::pair{"B", &setup.arm_B}}) {
+    if (!arm->has_drive) {
+      r.fail(key, std::string("is true, but the setup '") + s.setup_path + "' has no drive block for arm " + name +
+                      " (arms." + name + ".drive: its rotor inertia, friction and joint elasticity, docs/drive-train.md)");
+    }
+  }
+}
+
 // Joints of both arms of a setup (joint-space settings are sized by it).
 int setup_dof(const std::string& setup_path) {
   const DualArmSetup setup = load_dual_arm_setup(setup_path);
@@ -303,6 +349,9 @@ double Trajectory::acceleration(double t) const { return -omega * omega * value(
 Scenario load_scenario(const std::string& path) {
   const Reader r = Reader::load(path, "scenario");
   const YAML::Node& root = r.root();
+  if (root.IsMap() && root["sweep"] && root["grid"]) {
+    r.fail("", "this is a sweep file, not a scenario file (`reldyn sweep` runs it; its `scenario` key names the scenario file)");
+  }
   std::set<std::string> sections = {"scenario", "setup", "duration_s", "settle_s", "force_ramp_s", "plant", "initial",
                                     "task", "sensor", "reference_task", "configurations", "disturbances", "runs"};
   sections.insert(std::begin(kVisionSections), std::end(kVisionSections));
@@ -321,6 +370,7 @@ Scenario load_scenario(const std::string& path) {
   s.relative_initial = r.pose(root["initial"]["relative"], "initial.relative");
   read_task(r, root["task"], s);
   if (root["sensor"]) read_sensor(r, root["sensor"], s);
+  check_tool(r, s);
   if (root["reference_task"]) read_reference_task(r, root["reference_task"], s);
 
   if (!root["configurations"].IsMap() || root["configurations"].size() == 0) r.fail("configurations", "must be a non-empty mapping");
@@ -344,6 +394,7 @@ Scenario load_scenario(const std::string& path) {
   for (std::size_t i = 0; i < root["runs"].size(); ++i) {
     read_run(r, root["runs"][i], "runs[" + std::to_string(i) + "]", s, names);
   }
+  check_drive(r, s);
   return s;
 }
 

@@ -61,13 +61,19 @@ void check_size(Eigen::Index size, int dof, const char* what) {
 Plant::Plant(const DualArmSetup& setup, const PlantOptions& options) : impl_(std::make_unique<Impl>()) {
   Impl& p = *impl_;
   p.options = options;
+  for (const auto& [name, arm] : {std::pair{"A", &setup.arm_A}, std::pair{"B", &setup.arm_B}}) {
+    if (options.drive && !arm->has_drive) {
+      throw Error(std::string("plant: the drive-train plant (plant.drive) needs the setup's drive block for arm ") + name +
+                  " (arms." + name + ".drive), which it has not");
+    }
+  }
   const std::vector<PlantArm> arms = plant_arms(setup);
   std::vector<JointDrive> drives = joint_drives(setup, arms, options);
   p.mjcf = build_mjcf(setup, drives, options);
   const mjcf::TempFile file(".xml", p.mjcf);
   char error[1000] = "";
   p.model = mj_loadXML(file.path.c_str(), nullptr, error, sizeof(error));
-  if (!p.model) throw Error(std::string("MuJoCo cannot load the plant: ") + error);
+  if (!p.model) throw Error(mujoco_load_error(setup, "load the plant", error));
   p.data = mj_makeData(p.model);
   for (const PlantArm& arm : arms) {
     for (const std::string& name : arm.description.info().joint_names) {

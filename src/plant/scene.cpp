@@ -2,6 +2,11 @@
 
 #include <mujoco/mujoco.h>
 
+#include <Eigen/Geometry>
+#include <cstdio>
+#include <set>
+#include <tuple>
+
 #include "reldyn/core/error.hpp"
 
 namespace reldyn::sim {
@@ -26,8 +31,55 @@ void contact_surface(const PlantOptions& o, XMLElement* g) {
 
 XMLElement* arm_body(Scene& scene, const char* prefix, const std::string& link) {
   XMLElement* body = mjcf::find_body(scene.world, prefix + link);
-  if (!body) throw Error("plant: link '" + link + "' not found in the combined model");
+  if (!body) {
+    throw Error(std::string("plant: arm ") + (prefix == std::string(kCombinedPrefixA) ? "A" : "B") + " has no link '" +
+                link + "' below its base");
+  }
   return body;
+}
+
+// B's link of an MJCF body, or "" for a body of something else.
+std::string link_of_B(const XMLElement* body) {
+  const char* name = body && std::string(body->Name()) == "body" ? body->Attribute("name") : nullptr;
+  const std::string prefix = kCombinedPrefixB;
+  return name && std::string(name).rfind(prefix, 0) == 0 ? std::string(name).substr(prefix.size()) : std::string();
+}
+
+std::string list_text(const std::vector<std::string>& names) {
+  std::string out;
+  for (const std::string& n : names) out += (out.empty() ? "" : ", ") + n;
+  return "[" + out + "]";
+}
+
+// Link `link` of arm B in the frame of B's link `in`, from B's URDF, through their common
+// ancestor only: two links at the same place give the identity exactly. The links must be
+// rigidly joined (fixed joints between them and their common ancestor).
+Pose fixed_link_pose(const ArmSetup& B, const std::string& link, const std::string& in, const std::string& what) {
+  const ArmDescription to_in = load_arm_description(B.urdf, B.base_link, in);
+  const ArmDescription to_link = load_arm_description(B.urdf, B.base_link, link);
+  std::size_t common = 0;
+  while (common < to_in.joints.size() && common < to_link.joints.size() &&
+         to_in.joints[common].name == to_link.joints[common].name) {
+    ++common;
+  }
+  Pose in_pose, link_pose;
+  for (const auto& [chain, pose] : {std::pair{&to_in, &in_pose}, std::pair{&to_link, &link_pose}}) {
+    for (std::size_t i = common; i < chain->joints.size(); ++i) {
+      const ChainJoint& j = chain->joints[i];
+      if (j.type != JointType::fixed) {
+        throw Error(B.urdf + ": " + what + " '" + link + "' moves relative to the tool link '" + in + "' (joint '" +
+                    j.name + "'): the F/T sensor's frame must be rigidly attached to the tool");
+      }
+      *pose = *pose * j.origin;
+    }
+  }
+  return inverse(in_pose) * link_pose;
+}
+
+std::string exact(double v) {
+  char b[64];
+  std::snprintf(b, sizeof(b), "%.17g", v);
+  return b;
 }
 
 const char* kNoCollision[] = {"contype", "conaffinity"};
@@ -38,17 +90,55 @@ XMLElement* visual(Scene& s, XMLElement* parent, mjcf::Attributes attributes) {
   return g;
 }
 
+// Whether `name` is a <link> or a <joint> of a URDF file ("element" if neither or unreadable).
+std::string urdf_element_kind(const std::string& urdf, const std::string& name) {
+  tinyxml2::XMLDocument doc;
+  if (doc.LoadFile(urdf.c_str()) != tinyxml2::XML_SUCCESS || !doc.FirstChildElement("robot")) return "element";
+  for (const char* kind : {"link", "joint"}) {
+    for (const XMLElement* e = doc.FirstChildElement("robot")->FirstChildElement(kind); e; e = e->NextSiblingElement(kind)) {
+      if (e->Attribute("name") && name == e->Attribute("name")) return kind;
+    }
+  }
+  return "element";
+}
+
 }  // namespace
+
+std::string mujoco_load_error(const DualArmSetup& setup, const std::string& what, const char* error) {
+  std::string text = error;
+  for (char& c : text) c = (c == '\n' || c == '\r' || c == '\t') ? ' ' : c;
+  if (text.rfind("Error: ", 0) == 0) text.erase(0, 7);
+  // MuJoCo names the object in the combined model ("Element name 'B_l2', id 12, line 80" or
+  // "Object name = B_l2, id = 12"): name the arm's file and link instead; the line is the
+  // temporary file's.
+  std::string where;
+  for (const std::string& tag : {std::string("Element name '"), std::string("Object name = ")}) {
+    const std::size_t at = text.find(tag);
+    if (at == std::string::npos) continue;
+    const std::size_t start = at + tag.size();
+    const std::string name = text.substr(start, text.find_first_of("', ", start) - start);
+    for (const auto& [prefix, arm, letter] : {std::tuple{kCombinedPrefixA, &setup.arm_A, "A"}, std::tuple{kCombinedPrefixB, &setup.arm_B, "B"}}) {
+      if (name.rfind(prefix, 0) != 0) continue;
+      const std::string element = name.substr(std::string(prefix).size());
+      where = arm->urdf + ": " + urdf_element_kind(arm->urdf, element) + " '" + element + "' (arm " + letter + "): ";
+      text.erase(at);
+    }
+    if (where.empty()) text.replace(at, text.size() - at, "in the plant's '" + name + "'");
+    break;
+  }
+  while (!text.empty() && (text.back() == ' ' || text.back() == ',')) text.pop_back();
+  return where + "MuJoCo cannot " + what + ": " + text;
+}
 
 void import_arms(const DualArmSetup& setup, Scene& scene) {
   const mjcf::TempFile urdf(".urdf", combined_urdf(mounted_arms(setup)));
   char error[1000] = "";
   mjModel* m = mj_loadXML(urdf.path.c_str(), nullptr, error, sizeof(error));
-  if (!m) throw Error(std::string("MuJoCo cannot load the combined URDF: ") + error);
+  if (!m) throw Error(mujoco_load_error(setup, "load the arms", error));
   const mjcf::TempFile saved(".xml");
   const int ok = mj_saveLastXML(saved.path.c_str(), m, error, sizeof(error));
   mj_deleteModel(m);
-  if (!ok) throw Error(std::string("MuJoCo cannot save the combined model: ") + error);
+  if (!ok) throw Error(mujoco_load_error(setup, "save the arms' model", error));
   if (scene.doc.LoadFile(saved.path.c_str()) != tinyxml2::XML_SUCCESS) throw Error("cannot parse MuJoCo's MJCF");
   scene.root = scene.doc.FirstChildElement("mujoco");
   scene.world = scene.root->FirstChildElement("worldbody");
@@ -87,8 +177,48 @@ void add_room(Scene& s) {
 void add_tool(const DualArmSetup& setup, const PlantOptions& o, Scene& s) {
   add(s.doc, arm_body(s, kCombinedPrefixA, setup.arm_A.tip_link), "site", {{"name", "gripper_tcp"}, {"size", "0.005"}, {"rgba", "0 1 0 1"}});
   add(s.doc, arm_body(s, kCombinedPrefixB, setup.arm_B.tip_link), "site", {{"name", "sponge_tcp"}, {"size", "0.005"}, {"rgba", "0 0 1 1"}});
-  add(s.doc, arm_body(s, kCombinedPrefixB, o.sensor_body), "site", {{"name", "ft"}, {"size", "0.004"}});
-  XMLElement* sponge = add(s.doc, arm_body(s, kCombinedPrefixB, o.tool_geom_link), "geom",
+  // MuJoCo's F/T sensor measures the wrench between a site's body and its parent: the site goes
+  // on the highest tool link above the contact link (the tool's side of the sensor), placed at
+  // the sensor frame, so that the plant reports the wrench in the frame the controller reads it in.
+  const std::set<std::string> tool(o.tool_links.begin(), o.tool_links.end());
+  if (!tool.count(o.contact_link)) {
+    throw Error("plant: the contact link '" + o.contact_link + "' is not one of the tool links beyond the F/T sensor " +
+                list_text(o.tool_links) + " (sensor.tool_links): the sensor would not measure its contact");
+  }
+  XMLElement* contact = arm_body(s, kCombinedPrefixB, o.contact_link);
+  XMLElement* measured = contact;
+  std::string measured_link = o.contact_link;
+  for (XMLElement* up = contact->Parent()->ToElement(); tool.count(link_of_B(up)); up = up->Parent()->ToElement()) {
+    measured = up;
+    measured_link = link_of_B(up);
+  }
+  // The tool is that link's subtree: the sensor measures all of it, the controller removes the
+  // weight of the tool links alone.
+  std::set<std::string> beyond = {measured_link};
+  mjcf::for_each(measured, "body", [&](XMLElement* b) { beyond.insert(link_of_B(b)); });
+  for (const std::string& link : o.tool_links) {
+    if (!beyond.count(link)) {
+      throw Error(setup.arm_B.urdf + ": tool link '" + link + "' (sensor.tool_links) is not beyond the F/T sensor, " +
+                  "which holds '" + measured_link + "' and the links below it");
+    }
+  }
+  for (const std::string& link : beyond) {
+    if (link.empty() || tool.count(link)) continue;
+    // The URDF's mass (MuJoCo's import may give a link without <inertial> its geometry's).
+    const double mass = load_arm_description(setup.arm_B.urdf, setup.arm_B.base_link, link).joints.back().child_inertia.mass;
+    if (mass > 0.0) {
+      throw Error(setup.arm_B.urdf + ": link '" + link + "' of arm B (" + fmt(mass) + " kg) is beyond the F/T sensor but not in " +
+                  "sensor.tool_links " + list_text(o.tool_links) + ": the controller would not remove its weight");
+    }
+  }
+  const Pose frame = fixed_link_pose(setup.arm_B, o.sensor_frame, measured_link, "the sensor frame");
+  XMLElement* ft = add(s.doc, measured, "site", {{"name", "ft"}, {"size", "0.004"}});
+  if (frame.position != Vector3::Zero() || frame.rotation != Matrix3::Identity()) {
+    const Eigen::Quaterniond q(frame.rotation);
+    ft->SetAttribute("pos", (exact(frame.position.x()) + " " + exact(frame.position.y()) + " " + exact(frame.position.z())).c_str());
+    ft->SetAttribute("quat", (exact(q.w()) + " " + exact(q.x()) + " " + exact(q.y()) + " " + exact(q.z())).c_str());
+  }
+  XMLElement* sponge = add(s.doc, contact, "geom",
                            {{"name", "sponge_geom"}, {"type", "ellipsoid"}, {"size", fmt(o.sponge_semi_axes)},
                             {"pos", fmt(o.sponge_centre)}, {"rgba", "0.95 0.85 0.2 1"}});
   contact_surface(o, sponge);

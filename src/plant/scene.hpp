@@ -25,6 +25,9 @@ struct PlantArm {
   std::string prefix;
 };
 
+// MuJoCo's load error as one line "URDF: link 'NAME' (arm B): MuJoCo cannot WHAT: REASON" when it
+// names an arm's element, else "MuJoCo cannot WHAT: REASON in the plant's 'NAME'".
+std::string mujoco_load_error(const DualArmSetup& setup, const std::string& what, const char* error);
 // The combined URDF through MuJoCo's own importer, saved back as MJCF and parsed.
 void import_arms(const DualArmSetup& setup, Scene& scene);
 // Timestep, elliptic cones, gravity, buffers; arm geoms never collide.

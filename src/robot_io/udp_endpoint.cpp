@@ -149,7 +149,7 @@ bool UdpEndpoint::send(const Ipv4Endpoint& destination, const std::uint8_t* data
 }
 
 bool wait_readable(UdpEndpoint* const* endpoints, std::size_t count, std::int64_t timeout_ns) {
-  if (count > kMaxWaitEndpoints) throw Error("wait_readable: at most " + std::to_string(kMaxWaitEndpoints) + " endpoints");
+  if (count > kMaxWaitEndpoints) throw Error("udp: waiting on more than " + std::to_string(kMaxWaitEndpoints) + " endpoints at once");
   pollfd wait[kMaxWaitEndpoints];
   for (std::size_t i = 0; i < count; ++i) wait[i] = {endpoints[i]->fd_, POLLIN, 0};
   const std::int64_t t = std::max<std::int64_t>(timeout_ns, 0);

@@ -192,6 +192,10 @@ double SweepCase::value(const std::string& key) const { return values.at(key_ind
 SweepSpec load_sweep(const std::string& path) {
   const yaml::Reader r = yaml::Reader::load(path, "sweep");
   const YAML::Node& root = r.root();
+  // A scenario file also has a `scenario` key: say what it is rather than list its keys as unknown.
+  if (root.IsMap() && !root["sweep"] && (root["runs"] || root["configurations"] || root["setup"])) {
+    r.fail("", "this is a scenario file, not a sweep file (`reldyn sim` runs it; a sweep file has `sweep`, `scenario` and `grid`)");
+  }
   r.keys(root, "", {"sweep", "scenario", "configuration", "disturbance", "duration_s", "settle_s", "tool_com_axis",
                     "min_contact_fraction", "drive", "jacobian", "grid"},
          {"sweep", "scenario", "configuration", "grid"});
@@ -228,6 +232,11 @@ SweepSpec load_sweep(const std::string& path) {
   std::set<std::string> allowed;
   for (const SweepGridKey& k : sweep_grid_keys()) allowed.insert(k.key);
   r.keys(g, "grid", allowed);
+  if (g.size() == 0) r.fail("grid", "is empty: it must vary at least one key (" + [] {
+    std::string names;
+    for (const SweepGridKey& k : sweep_grid_keys()) names += (names.empty() ? "" : ", ") + k.key;
+    return names;
+  }() + ")");
   for (const SweepGridKey& k : sweep_grid_keys()) {
     const std::string key = "grid." + k.key;
     s.given.push_back(static_cast<bool>(g[k.key]));

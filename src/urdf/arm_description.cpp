@@ -5,6 +5,7 @@
 #include <fstream>
 #include <limits>
 #include <sstream>
+#include <vector>
 
 #include <Eigen/Eigenvalues>
 #include <Eigen/Geometry>
@@ -40,6 +41,47 @@ BodyInertia to_inertia(const urdf::Link& link) {
   body.rotational = frame.rotation * inertia * frame.rotation.transpose();
   return body;
 }
+
+// While it exists (until restore()), console_bridge's error messages (urdfdom's reasons) are
+// collected here instead of printed, and nothing below an error is logged.
+class UrdfdomErrors : public console_bridge::OutputHandler {
+ public:
+  UrdfdomErrors() : previous_handler_(console_bridge::getOutputHandler()), previous_level_(console_bridge::getLogLevel()) {
+    console_bridge::useOutputHandler(this);
+    console_bridge::setLogLevel(console_bridge::CONSOLE_BRIDGE_LOG_ERROR);
+  }
+  ~UrdfdomErrors() override { restore(); }
+  UrdfdomErrors(const UrdfdomErrors&) = delete;
+  UrdfdomErrors& operator=(const UrdfdomErrors&) = delete;
+
+  void log(const std::string& text, console_bridge::LogLevel level, const char*, int) override {
+    if (level >= console_bridge::CONSOLE_BRIDGE_LOG_ERROR) messages.push_back(text);
+  }
+  void restore() {
+    if (restored_) return;
+    console_bridge::useOutputHandler(previous_handler_);
+    console_bridge::setLogLevel(previous_level_);
+    restored_ = true;
+  }
+  // The reasons in urdfdom's order (the specific one first, then what it gave up on), one line.
+  std::string text() const {
+    std::string out;
+    for (const std::string& m : messages) {
+      std::string line = m;
+      for (char& c : line) c = (c == '\n' || c == '\r' || c == '\t') ? ' ' : c;
+      while (!line.empty() && line.back() == ' ') line.pop_back();
+      if (!line.empty() && out.find(line) == std::string::npos) out += (out.empty() ? "" : "; ") + line;
+    }
+    return out;
+  }
+
+  std::vector<std::string> messages;
+
+ private:
+  console_bridge::OutputHandler* previous_handler_;
+  console_bridge::LogLevel previous_level_;
+  bool restored_ = false;
+};
 
 std::string number_text(double v) {
   std::ostringstream out;
@@ -106,6 +148,12 @@ ChainJoint to_chain_joint(const urdf::Joint& joint, const urdf::Link& child,
       throw Error(path + ": joint '" + joint.name + "' has unsupported type '" +
                   type_name(joint.type) + "'");
   }
+  // A moving link needs a mass and inertia in every backend (MuJoCo rejects a moving body
+  // without, KDL and the fast backend would silently move it as massless): say so, once.
+  if (!child.inertial) {
+    throw Error(path + ": link '" + child.name + "' moves with joint '" + joint.name +
+                "' but has no <inertial>: give it its mass and inertia");
+  }
   const Vector3 axis(joint.axis.x, joint.axis.y, joint.axis.z);
   if (!(axis.norm() > 0.0)) throw Error(path + ": joint '" + joint.name + "' has a zero axis");
   out.axis = axis.normalized();
@@ -138,17 +186,23 @@ ArmDescription load_arm_description(const std::string& urdf_path, const std::str
     throw Error("'" + urdf_path + "' is not a valid URDF: malformed XML at line " +
                 std::to_string(xml.ErrorLineNum()));
   }
-  // urdfdom reports through console_bridge: keep it quiet, our error says what went wrong.
-  const console_bridge::LogLevel log_level = console_bridge::getLogLevel();
-  console_bridge::setLogLevel(console_bridge::CONSOLE_BRIDGE_LOG_NONE);
+  // urdfdom says why it rejects a file only through console_bridge: capture its errors (naming
+  // the joint or link) for our one line, and print nothing.
+  UrdfdomErrors errors;
   urdf::ModelInterfaceSharedPtr model;
   try {
     model = urdf::parseURDF(text.str());
-  } catch (const std::exception&) {
+  } catch (const std::exception& e) {
     model = nullptr;  // urdfdom throws on some malformed attributes, returns null on others
+    errors.messages.push_back(e.what());
   }
-  console_bridge::setLogLevel(log_level);
-  if (!model) throw Error("'" + urdf_path + "' is not a valid URDF (urdfdom rejected it)");
+  errors.restore();
+  // urdfdom 3 logs some errors (a mass that is not a number) and still returns a model, with a
+  // zero in place of the value: an error it logs is a rejection.
+  if (!model || !errors.messages.empty()) {
+    throw Error("'" + urdf_path + "' is not a valid URDF: " +
+                (errors.messages.empty() ? std::string("urdfdom rejected it") : errors.text()));
+  }
 
   for (const std::string& name : {base_link, tip_link}) {
     if (!model->getLink(name)) throw Error(urdf_path + ": link '" + name + "' not found");

@@ -58,7 +58,8 @@ def test_prismatic_tool_arm_works(tmp_path, backend):
 
 @pytest.mark.parametrize("backend", ["kdl", "mujoco", "fast"])
 @pytest.mark.parametrize("inertial,message", [
-    ("", "joint 'j3' moves no mass"),
+    ("", "link 'l3' moves with joint 'j3' but has no <inertial>"),
+    ('<inertial><mass value="0"/><inertia ixx="0" iyy="0" izz="0" ixy="0" ixz="0" iyz="0"/></inertial>', "joint 'j3' moves no mass"),
     ('<inertial><mass value="-1"/><inertia ixx="0.01" iyy="0.01" izz="0.01" ixy="0" ixz="0" iyz="0"/></inertial>', "negative mass"),
     ('<inertial><mass value="1"/><inertia ixx="0.01" iyy="0.01" izz="0.05" ixy="0" ixz="0" iyz="0"/></inertial>', "triangle inequality"),
 ])
@@ -91,7 +92,7 @@ grid:
     ("duration_s: -3\ngrid: {}\n", "'duration_s' must be > 0"),
     ("duration_s: .inf\ngrid: {}\n", "must be finite"),
     ("durration_s: 3\ngrid: {}\n", "'durration_s' is not a known key"),
-    ("configuration: nope\ngrid: {}\n", "'configuration' names 'nope'"),
+    ("configuration: nope\ngrid: {link_mass_error: [0]}\n", "'configuration' names 'nope'"),
     ("grid: [1, 2]\n", "'grid' must be a mapping"),
 ])
 def test_bad_sweep_files_exit_2(tmp_path, change, message):

@@ -7,6 +7,7 @@ import json
 import math
 import os
 import subprocess
+import sys
 from pathlib import Path
 
 import numpy as np
@@ -165,19 +166,39 @@ def test_error_is_a_value_error():
     assert issubclass(reldyn.Error, ValueError)
 
 
-@pytest.mark.parametrize("call,cli_args", [
-    (lambda d: d.terms(Q[:2]), ["--q", "0.1,0.1"]),
-    (lambda d: d.terms(Q, np.zeros(15)), ["--q", csv(Q), "--dq", csv(np.zeros(15))]),
-    (lambda d: d.terms(Q, u=[1, 2, 3]), ["--q", csv(Q), "--u", "1,2,3"]),
-    (lambda d: d.terms(np.r_[Q[:3], math.nan, Q[4:]]), ["--q", csv(Q[:3]) + ",nan," + csv(Q[4:])]),
-    (lambda d: d.terms(Q, np.r_[-math.inf, Q[1:]]), ["--q", csv(Q), "--dq", "-inf," + csv(Q[1:])]),
-    (lambda d: d.torque(Q, u=[0, 0, math.inf, 0, 0, 0]), ["--q", csv(Q), "--u", "0,0,inf,0,0,0"]),
+@pytest.mark.parametrize("call,cli_args,argument", [
+    (lambda d: d.terms(Q[:2]), ["--q", "0.1,0.1"], "q"),
+    (lambda d: d.terms(Q, np.zeros(15)), ["--q", csv(Q), "--dq", csv(np.zeros(15))], "dq"),
+    (lambda d: d.terms(Q, u=[1, 2, 3]), ["--q", csv(Q), "--u", "1,2,3"], "u"),
+    (lambda d: d.terms(np.r_[Q[:3], math.nan, Q[4:]]), ["--q", csv(Q[:3]) + ",nan," + csv(Q[4:])], "q"),
+    (lambda d: d.terms(Q, np.r_[-math.inf, Q[1:]]), ["--q", csv(Q), "--dq", "-inf," + csv(Q[1:])], "dq"),
+    (lambda d: d.torque(Q, u=[0, 0, math.inf, 0, 0, 0]), ["--q", csv(Q), "--u", "0,0,inf,0,0,0"], "u"),
 ])
-def test_bad_vectors(call, cli_args):
+def test_bad_vectors(call, cli_args, argument):
+    """The CLI's message, naming the Python argument where the CLI names its option."""
     d = reldyn.DualArm(LWR)
     with pytest.raises(reldyn.Error) as e:
         call(d)
-    assert str(e.value) == cli_error("terms", LWR, *cli_args)
+    message = cli_error("terms", LWR, *cli_args)
+    assert message.startswith(f"--{argument} "), message
+    assert str(e.value) == message[2:]
+    assert "--" not in str(e.value)
+
+
+def test_python_errors_name_python_arguments():
+    d = reldyn.DualArm(LWR)
+    z3 = np.zeros(3)
+    for call, text in [(lambda: d.terms(z3, z3), "q has 3 values, expected 14"),
+                       (lambda: d.terms(Q, z3), "dq has 3 values, expected 14"),
+                       (lambda: d.torque(Q, z3), "dq has 3 values, expected 14"),
+                       (lambda: d.torque(Q, tau0=z3), "tau0 has 3 values, expected 14"),
+                       (lambda: reldyn.Controller(d).reset(z3), "q has 3 values, expected 14"),
+                       (lambda: reldyn.Controller(d).step(Q, z3), "dq has 3 values, expected 14"),
+                       (lambda: reldyn.run_scenario("scenarios/chain_cleaning.yaml", duration=-1.0),
+                        "duration must be > 0")]:
+        with pytest.raises(reldyn.Error) as e:
+            call()
+        assert str(e.value).startswith(text), str(e.value)
 
 
 def test_missing_setup_file():
@@ -200,7 +221,7 @@ def test_other_bad_arguments():
     d = reldyn.DualArm(LWR)
     with pytest.raises(reldyn.Error, match="'inertia' must be one of exact or paper, got 'magic'"):
         d.torque(Q, inertia="magic")
-    with pytest.raises(reldyn.Error, match="--tau0 has 3 values, expected 14"):
+    with pytest.raises(reldyn.Error, match="^tau0 has 3 values, expected 14"):
         d.torque(Q, tau0=[1, 2, 3])
     with pytest.raises(TypeError):
         d.terms("not a vector")
@@ -351,3 +372,22 @@ def test_scenario_configurations_are_controller_settings():
                 want = np.broadcast_to(value, np.shape(c.config[key])) if np.ndim(c.config[key]) else value
                 assert np.all(c.config[key] == want), (path.name, name, key)
     assert "composition" not in reldyn.Controller(d).config and "force_law" in reldyn.Controller(d).config
+
+
+def test_import_without_numpy_says_so():
+    """A Python without numpy: `import reldyn` names numpy and Debian's package, in one line."""
+    r = subprocess.run([sys.executable, "-c", "import sys; sys.modules['numpy'] = None; import reldyn"],
+                       capture_output=True, text=True, timeout=60, env=dict(os.environ), cwd=ROOT)
+    assert r.returncode == 1
+    last = r.stderr.strip().splitlines()[-1]
+    assert last.startswith("ImportError: reldyn needs numpy"), r.stderr
+    assert "python3-numpy" in last and sys.executable in last
+
+
+@pytest.mark.parametrize("key,value", [("kp", math.nan), ("kv", [1, 2, math.inf, 4, 5, 6]), ("min_eigenvalue", -1.0)])
+def test_bad_controller_setting_names_its_key_once(key, value):
+    d = reldyn.DualArm(LWR)
+    with pytest.raises(reldyn.Error) as e:
+        reldyn.Controller(d, **{key: value})
+    assert str(e.value).startswith(f"controller: '{key}' must be"), str(e.value)
+    assert str(e.value).count(key) == 1, str(e.value)

@@ -1,5 +1,6 @@
 /// @file
-/// How the core was compiled, for benchmark reports: timings mean little without it.
+/// How the core was compiled, for benchmark reports (timings mean little without it) and
+/// `reldyn --version`.
 #pragma once
 
 namespace reldyn {
@@ -13,5 +14,12 @@ const char* core_instruction_sets();
 /// kernel clones, "none" in a build without them (RELDYN_KERNEL_CLONES=OFF, RELDYN_NATIVE_ARCH=ON,
 /// other compilers).
 const char* kernel_clone();
+
+/// reldyn's version, "MAJOR.MINOR.PATCH" (the CMake project's).
+const char* version();
+
+/// `git describe --always --dirty` of the source tree at build time, "unknown" for a source tree
+/// that is not a git checkout (a tarball) or a build without git.
+const char* git_revision();
 
 }  // namespace reldyn

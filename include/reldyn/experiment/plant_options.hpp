@@ -7,6 +7,7 @@
 #pragma once
 
 #include <string>
+#include <vector>
 
 #include "reldyn/core/arm_model.hpp"
 #include "reldyn/core/types.hpp"
@@ -70,10 +71,18 @@ struct PlantOptions {
   double sponge_friction = 0.2;
   std::string contact_solref = "0.1 1";
   std::string contact_solimp = "0.3 0.3 0.001 0.5 2";
-  std::string sensor_body = "sponge";     ///< F/T measures the wrench between this link (B) and its parent
-  std::string tool_geom_link = "sponge";  ///< B's link that gets the ellipsoid sponge geom
+  /// B's link that gets the ellipsoid sponge geom, the tool's contact (scenario plant.contact_link);
+  /// one of tool_links, so that the F/T sensor measures its contact.
+  std::string contact_link = "sponge";
+  /// The F/T sensor's frame {s}, a link of B (scenario sensor.frame, the frame the controller
+  /// reads the wrench in): the plant reports the wrench in it, moment about its origin.
+  std::string sensor_frame = "ft_sensor_frame";
+  /// B's links beyond the sensor (scenario sensor.tool_links, whose weight the controller
+  /// removes): the plant measures the wrench between them and the rest of B. They are the
+  /// subtree of the highest one above contact_link; every link of it with mass must be listed.
+  std::vector<std::string> tool_links{"sponge"};
   Vector3 sponge_semi_axes = Vector3(0.05, 0.035, 0.035);
-  Vector3 sponge_centre = Vector3(0.0, 0.0, 0.035);  ///< in the sponge link
+  Vector3 sponge_centre = Vector3(0.0, 0.0, 0.035);  ///< in the contact link
   /// The F/T sensor's offset [force; torque] in its frame, added to every reading (a real sensor's
   /// zero drifts; the controller's ft_bias removes it).
   Vector6 ft_offset = Vector6::Zero();

@@ -33,7 +33,9 @@ struct ToolContact {
 
 class Plant {
  public:
-  /// Builds the world; throws reldyn::Error for a model MuJoCo cannot load or a missing link.
+  /// Builds the world; throws reldyn::Error for a model MuJoCo cannot load, a missing link, a
+  /// tool whose links and sensor disagree (PlantOptions::tool_links) or a drive-train plant
+  /// (PlantOptions::drive) on a setup without drive blocks.
   Plant(const DualArmSetup& setup, const experiment::PlantOptions& options);
   ~Plant();
   Plant(const Plant&) = delete;
@@ -64,9 +66,10 @@ class Plant {
   /// The joint torque sensors: the torque each gear transmits to its link (for rigid joints the
   /// motor torque).
   void joint_torques(Eigen::Ref<VectorX> tau) const;
-  /// The raw F/T reading in the sensor frame (the `sensor_body` frame): wrench the tool side
-  /// receives from everything but the sensor (contact + its own weight + inertial), i.e. the
-  /// environment on the tool plus the tool's weight, plus PlantOptions::ft_offset.
+  /// The raw F/T reading in the sensor frame (PlantOptions::sensor_frame, moment about its
+  /// origin): wrench the tool side (PlantOptions::tool_links) receives from everything but the
+  /// sensor (contact + its own weight + inertial), i.e. the environment on the tool plus the
+  /// tool's weight, plus PlantOptions::ft_offset.
   void ft_reading(Vector3& force, Vector3& torque) const;
 
   /// Operator disturbances: clear, then add forces at world points of bodies.
