@@ -56,7 +56,7 @@ py::object setting_object(const SettingValue& v) {
   return std::visit([](const auto& x) { return py::cast(x); }, v);
 }
 
-// A measured vector: None gives zeros, the size must match (the CLI's message), but
+// A measured vector: None gives zeros, the size must match (the CLI's wording), but
 // non-finite entries are passed on to the controller, which holds a safe output.
 VectorX measured(const char* option, const std::optional<VectorX>& v, Eigen::Index size) {
   if (v && v->size() != size) {

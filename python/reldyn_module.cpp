@@ -41,8 +41,11 @@ class PyDualArm {
   TermsReport terms(const VectorX& q, const std::optional<VectorX>& dq, const std::optional<VectorX>& u,
                     const std::string& singularity, double min_eigenvalue) {
     const OperationalSpaceOptions options = parse_options("relative", "exact", singularity, min_eigenvalue);
+    // In the order of the arguments: the first bad one is the one named.
+    const VectorX qv = checked("q", q, dof());
+    const VectorX dqv = checked("dq", dq, dof());
     const Vector6 u6 = checked("u", u, 6);
-    return terms_report(setup_, dual_arm_, data_, checked("q", q, dof()), checked("dq", dq, dof()), u6, options);
+    return terms_report(setup_, dual_arm_, data_, qv, dqv, u6, options);
   }
 
   VectorX torque(const VectorX& q, const std::optional<VectorX>& dq, const std::optional<VectorX>& u,

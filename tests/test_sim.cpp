@@ -2,7 +2,9 @@
 // strict scenario files, and a short closed-loop run (a few simulated seconds).
 #include <gtest/gtest.h>
 
+#include <Eigen/Geometry>
 #include <fstream>
+#include <functional>
 #include <random>
 
 #include "reldyn/experiment/scenario.hpp"
@@ -155,6 +157,97 @@ TEST(Runner, ChainCleaningWithAUr5HoldsTheForce) {
   EXPECT_LT(r.force_rms_error, 1.0);
   EXPECT_GE(r.contact_fraction, 0.99);
   EXPECT_LT(r.position_rms_error, 0.005);
+}
+
+// The plant reports the F/T in PlantOptions::sensor_frame: the same wrench, about that frame's
+// origin, whichever frame of the tool the controller reads it in. At rest in free air it is the
+// tool's weight (0.18 kg), and moving the frame 0.07 m out to the contact surface adds p × f.
+TEST(Plant, ReadsTheWrenchInTheSensorFrame) {
+  const DualArmSetup setup = load_dual_arm_setup(reference_setup());
+  VectorX q(14);
+  q << 0.3, 0.5, 0.1, -1.2, 0.2, 0.7, 0.1, -0.3, 0.6, -0.1, -1.0, 0.1, 0.5, 0.2;
+  Vector3 force[2], torque[2];
+  Pose frame[2];
+  for (int k = 0; k < 2; ++k) {
+    experiment::PlantOptions o;
+    if (k == 1) o.sensor_frame = "sponge_tcp";
+    sim::Plant plant(setup, o);
+    plant.set_state(q, VectorX::Zero(14));
+    plant.hold_still();  // motors balance gravity: the tool at rest, not falling
+    plant.ft_reading(force[k], torque[k]);
+    frame[k] = plant.sensor_pose();
+    if (k == 1) {
+      EXPECT_LT((frame[k].position - plant.tool_pose().position).norm(), 1e-12);
+    }
+  }
+  EXPECT_NEAR(force[0].norm(), 0.18 * setup.gravity_world.norm(), 1e-6);
+  EXPECT_LT((frame[0].rotation - frame[1].rotation).norm(), 1e-12);
+  EXPECT_LT((frame[1].position - frame[0].position - frame[0].rotation * Vector3(0, 0, 0.07)).norm(), 1e-12);
+  EXPECT_LT((force[1] - force[0]).norm(), 1e-9);
+  // Moment about the new origin p (in {s}): τ' = τ − p × f.
+  EXPECT_LT((torque[1] - (torque[0] - Vector3(0, 0, 0.07).cross(force[0]))).norm(), 1e-9);
+  EXPECT_GT(torque[0].norm() + torque[1].norm(), 1e-3);  // the lever is seen: not a zero moment twice
+}
+
+std::string error_of(const std::function<void()>& f) {
+  try {
+    f();
+  } catch (const Error& e) {
+    return e.what();
+  }
+  return "no error";
+}
+
+TEST(Plant, ToolLinksMustBeWhatTheSensorMeasures) {
+  const DualArmSetup setup = load_dual_arm_setup(reference_setup());
+  experiment::PlantOptions o;
+  o.contact_link = "sponge_tcp";
+  EXPECT_EQ(error_of([&] { sim::Plant(setup, o); }),
+            "plant: the contact link 'sponge_tcp' is not one of the tool links beyond the F/T sensor [sponge] "
+            "(sensor.tool_links): the sensor would not measure its contact");
+  o = experiment::PlantOptions{};
+  o.tool_links = {"ft_sensor"};
+  o.contact_link = "ft_sensor";
+  EXPECT_EQ(error_of([&] { sim::Plant(setup, o); }),
+            source_path("models/lwr4_sponge.urdf") + ": link 'sponge' of arm B (0.18 kg) is beyond the F/T sensor but "
+            "not in sensor.tool_links [ft_sensor]: the controller would not remove its weight");
+  o.tool_links = {"ft_sensor", "sponge"};
+  EXPECT_EQ(error_of([&] { sim::Plant(setup, o); }), "no error");  // the sensor at the flange
+  o = experiment::PlantOptions{};
+  o.sensor_frame = "lwr_link_6";
+  EXPECT_NE(error_of([&] { sim::Plant(setup, o); }).find("the sensor frame 'lwr_link_6' moves relative to the tool "
+                                                         "link 'sponge' (joint 'lwr_joint_7')"), std::string::npos);
+}
+
+TEST(Plant, DriveTrainNeedsDriveBlocks) {
+  experiment::PlantOptions o;
+  o.drive = true;
+  EXPECT_EQ(error_of([&] { sim::Plant(load_dual_arm_setup(source_path("models/lwr4_ur5_sponge.yaml")), o); }),
+            "plant: the drive-train plant (plant.drive) needs the setup's drive block for arm A (arms.A.drive), "
+            "which it has not");
+}
+
+// MuJoCo refuses a moving body without mass (KDL and the fast backend accept a link declared
+// massless): its error names the arm's URDF and link, not the combined model's "B_l2".
+TEST(Plant, MujocoLoadErrorsNameTheUrdfAndTheLink) {
+  const std::string dir = ::testing::TempDir();
+  const std::string inertial = R"(<inertial><mass value="1"/><inertia ixx="0.01" iyy="0.01" izz="0.01" ixy="0" ixz="0" iyz="0"/></inertial>)";
+  std::ofstream(dir + "zero_mass.urdf") << R"(<robot name="z"><mujoco><compiler fusestatic="false"/></mujoco><link name="base"/>
+<joint name="j1" type="revolute"><parent link="base"/><child link="l1"/><origin xyz="0 0 0.1"/><axis xyz="0 0 1"/><limit lower="-2" upper="2" velocity="1" effort="50"/></joint>
+<link name="l1">)" << inertial << R"(</link>
+<joint name="j2" type="revolute"><parent link="l1"/><child link="l2"/><origin xyz="0 0 0.3"/><axis xyz="0 1 0"/><limit lower="-2" upper="2" velocity="1" effort="50"/></joint>
+<link name="l2"><inertial><mass value="0"/><inertia ixx="0" iyy="0" izz="0" ixy="0" ixz="0" iyz="0"/></inertial></link>
+<joint name="j3" type="revolute"><parent link="l2"/><child link="l3"/><origin xyz="0 0 0.3"/><axis xyz="1 0 0"/><limit lower="-2" upper="2" velocity="1" effort="30"/></joint>
+<link name="l3">)" << inertial << R"(</link>
+<joint name="tcp_joint" type="fixed"><parent link="l3"/><child link="tcp"/><origin xyz="0 0 0.1"/></joint><link name="tcp"/></robot>)";
+  std::ofstream(dir + "zero_mass.yaml") << "arms:\n  A: {urdf: " << source_path("models/lwr4_gripper.urdf")
+                                        << ", base_link: lwr_base, tip_link: gripper_tcp, base_in_world: {position: [0, 0.3, 0], rpy: [0, 0, 0]}}\n"
+                                        << "  B: {urdf: zero_mass.urdf, base_link: base, tip_link: tcp, base_in_world: {position: [0.3, -0.3, 0], rpy: [0, 0, 0]}}\n";
+  const std::string message = error_of([&] { sim::Plant(load_dual_arm_setup(dir + "zero_mass.yaml"), experiment::PlantOptions{}); });
+  EXPECT_EQ(message.rfind(dir + "zero_mass.urdf: link 'l2' (arm B): MuJoCo cannot load the arms: ", 0), 0u) << message;
+  EXPECT_NE(message.find("mass and inertia of moving bodies"), std::string::npos) << message;
+  EXPECT_EQ(message.find("B_"), std::string::npos) << message;
+  EXPECT_EQ(message.find('\n'), std::string::npos) << message;
 }
 
 }  // namespace

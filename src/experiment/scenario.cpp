@@ -304,10 +304,11 @@ void check_drive(const Reader& r, const Scenario& s) {
   }
   if (key.empty()) return;
   const DualArmSetup setup = load_dual_arm_setup(s.setup_path);
-  for (const auto& [name, arm] : {std::pair{"A", &setup.arm_A}, std::pair{"B", &setup.arm_B}}) {
+  for (const ArmSetup* arm : {&setup.arm_A, &setup.arm_B}) {
+    const std::string name(1, arm == &setup.arm_A ? 'A' : 'B');
     if (!arm->has_drive) {
-      r.fail(key, std::string("is true, but the setup '") + s.setup_path + "' has no drive block for arm " + name +
-                      " (arms." + name + ".drive: its rotor inertia, friction and joint elasticity, docs/drive-train.md)");
+      r.fail(key, "is true, but the setup '" + s.setup_path + "' has no drive block for arm " + name + " (arms." + name +
+                      ".drive: its rotor inertia, friction and joint elasticity, docs/drive-train.md)");
     }
   }
 }

@@ -351,11 +351,11 @@ def test_measurement_sizes_are_still_checked(dual_arm):
     c.reset(q)
     with pytest.raises(reldyn.Error, match="ft_force has 2 values, expected 3"):
         c.step(q, ft_force=[math.nan, 1.0])
-    with pytest.raises(reldyn.Error, match="--q has 13 values, expected 14"):
+    with pytest.raises(reldyn.Error, match="^q has 13 values, expected 14"):
         c.step(q[:-1])
     with pytest.raises(reldyn.Error, match="position entry 1 'nan' is not finite"):
         c.step(q, position=[math.nan, 0, 0])  # a target is not a measurement
-    with pytest.raises(reldyn.Error, match="--q entry 1 'nan' is not finite"):
+    with pytest.raises(reldyn.Error, match="^q entry 1 'nan' is not finite"):
         c.reset(np.r_[math.nan, q[1:]])
 
 
