@@ -56,7 +56,7 @@ py::object setting_object(const SettingValue& v) {
   return std::visit([](const auto& x) { return py::cast(x); }, v);
 }
 
-// A measured vector: None gives zeros, the size must match (the CLI's message), but
+// A measured vector: None gives zeros, the size must match (the CLI's wording), but
 // non-finite entries are passed on to the controller, which holds a safe output.
 VectorX measured(const char* option, const std::optional<VectorX>& v, Eigen::Index size) {
   if (v && v->size() != size) {
@@ -97,7 +97,7 @@ class PyController {
     return out;
   }
 
-  void reset(const VectorX& q) { controller_->reset(checked("--q", q, dual_arm_.dof())); }
+  void reset(const VectorX& q) { controller_->reset(checked("q", q, dual_arm_.dof())); }
 
   // The last step's fault text (static in the controller), or None.
   py::object fault() const {
@@ -113,8 +113,8 @@ class PyController {
     const Eigen::Index n = dual_arm_.dof();
     // Measurements (joint state, F/T reading) may be non-finite: the controller's fault
     // handling takes over (fault, faults). Only their sizes are bad input.
-    const VectorX qv = measured("--q", q, n);
-    const VectorX dqv = measured("--dq", dq, n);
+    const VectorX qv = measured("q", q, n);
+    const VectorX dqv = measured("dq", dq, n);
     RelativeTarget target;
     target.position = checked("position", position, 3);
     if (rotation) {
