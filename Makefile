@@ -4,7 +4,7 @@ BUILD ?= build
 JOBS ?= $(shell nproc)
 CMAKE_FLAGS ?= -DCMAKE_BUILD_TYPE=Release
 
-.PHONY: all deps configure build test run sweeps clean
+.PHONY: all deps configure build quiet-build test run sweeps clean
 
 all: build
 
@@ -17,6 +17,16 @@ configure: deps
 build: configure
 	cmake --build $(BUILD) -j $(JOBS)
 
+# `make run`'s build: its output goes to $(BUILD)/build.log; only warnings and errors are shown
+# (and the log's end if the build fails).
+quiet-build: deps
+	@mkdir -p $(BUILD)
+	@echo "building in $(BUILD)/ (log: $(BUILD)/build.log) ..."
+	@{ cmake -S . -B $(BUILD) $(CMAKE_FLAGS) && cmake --build $(BUILD) -j $(JOBS); } > $(BUILD)/build.log 2>&1 \
+	  || { grep -E "warning:|error:|CMake Error" $(BUILD)/build.log; echo "--- the end of $(BUILD)/build.log:"; \
+	       tail -n 30 $(BUILD)/build.log; exit 1; }
+	@grep -E "warning:|CMake Warning" $(BUILD)/build.log || true
+
 test: build
 	cd $(BUILD) && ctest --output-on-failure -j $(JOBS)
 
@@ -24,8 +34,12 @@ test: build
 # the tool arm, and Experiment 1 as the paper ran it, from the camera to the wiping
 # (docs/vision.md): metrics, logs, plots, renders per scenario under results/.
 SCENARIOS = chain_cleaning cabinet_doors chain_cleaning_lwr4_ur5 chain_cleaning_vision
-run: build
-	@for s in $(SCENARIOS); do $(BUILD)/bin/reldyn sim scenarios/$$s.yaml --out results/$$s || exit 1; done
+# Each scenario's table says which runs meet its targets (the `targets:` of its file) and which
+# are expected to miss them (`expected: fail`: the paper's configuration); a legend under it
+# explains the columns. --video adds an MP4 per run: reldyn sim scenarios/S.yaml --out D --video.
+run: quiet-build
+	@for s in $(SCENARIOS); do echo; echo "== $$s (scenarios/$$s.yaml)"; \
+	  $(BUILD)/bin/reldyn sim scenarios/$$s.yaml --out results/$$s || exit 1; done
 	@echo "plots and renders: results/<scenario>/plots/, results/<scenario>/render/"
 
 # The evidence behind docs/drive-train.md and docs/paper-reexamined.md: the drive-train robustness

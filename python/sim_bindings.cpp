@@ -23,6 +23,11 @@ namespace {
 py::object metric_object(double v) { return std::isnan(v) ? py::object(py::none()) : py::object(py::float_(v)); }
 py::object metric_object(bool v) { return py::bool_(v); }
 py::object metric_object(const std::string& v) { return py::str(v); }
+py::object metric_object(const std::vector<std::string>& lines) {
+  py::list l;
+  for (const std::string& line : lines) l.append(py::str(line));
+  return std::move(l);
+}
 py::object metric_object(const std::map<std::string, double>& group) {
   py::dict d;
   for (const auto& [key, v] : group) d[py::str(key)] = metric_object(v);
@@ -51,7 +56,10 @@ py::dict log_dict(const experiment::MemoryLog& log) {
 py::tuple run_scenario(const std::string& path, const std::optional<std::string>& run,
                        const std::optional<double>& duration) {
   experiment::Scenario s = experiment::load_scenario(path);
-  if (duration) experiment::set_duration(s, *duration);  // as `reldyn sim --duration`
+  if (duration) {  // as `reldyn sim --duration`
+    const std::string note = experiment::set_duration(s, *duration);
+    if (!note.empty()) PyErr_WarnEx(PyExc_UserWarning, note.c_str(), 1);
+  }
   const experiment::RunSpec& spec = run ? experiment::find_run(s, *run) : s.runs.front();
   experiment::MemoryLog log;
   sim::RunOptions options;

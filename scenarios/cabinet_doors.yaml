@@ -81,6 +81,7 @@ configurations:
   # The paper's: eq. 17 inertia, force inside Λ, K_pP = 200 (positions), 100 (orientations),
   # K_pF = 0.2, no integral, no posture torque, no Coriolis terms; K_v = 2 sqrt(K_p) (not published).
   paper:
+    expected: fail   # the paper's gains: diverge or miss the targets (docs/paper-reexamined.md)
     jacobian: relative
     inertia: paper
     force_law: paper
@@ -91,6 +92,7 @@ configurations:
     coriolis: false
   # the paper's with the exact Λ_R (ablation, docs/paper-reexamined.md)
   paper_exact_inertia:
+    expected: fail   # the paper's gains: diverge or miss the targets (docs/paper-reexamined.md)
     jacobian: relative
     inertia: exact
     force_law: paper
@@ -101,6 +103,7 @@ configurations:
     coriolis: false
   # the paper's with the force outside Λ_R (ablation)
   paper_unified_law:
+    expected: fail   # the paper's gains: diverge or miss the targets (docs/paper-reexamined.md)
     jacobian: relative
     inertia: paper
     force_law: unified
@@ -111,6 +114,7 @@ configurations:
     coriolis: false
   # the paper's gains with both fixes (ablation)
   paper_exact_unified:
+    expected: fail   # the paper's gains: diverge or miss the targets (docs/paper-reexamined.md)
     jacobian: relative
     inertia: exact
     force_law: unified
@@ -119,6 +123,13 @@ configurations:
     kv: [28.3, 0, 28.3, 20, 20, 20]
     kp_force: [0, 0.2, 0, 0, 0, 0]
     coriolis: false
+# What every run of Experiment 2 must meet (README.md, docs/control.md): the normal force within
+# 3 N of −30 N, Experiment 1's force RMS and contact rules. Runs marked `expected: fail` are
+# expected to miss them.
+targets:
+  force_mean_error_max_N: 3.0
+  force_rms_error_max_N: {125: 1.5, 1000: 1.0}
+  contact_fraction_min: 0.99
 runs:
   - {configuration: default, rate_hz: 125, jacobian: relative, name: default_JR_125hz}
   - {configuration: default, rate_hz: 125, jacobian: identity_wrench, name: default_JpR_125hz}

@@ -129,6 +129,7 @@ configurations:
   # moments uncontrolled), K_pF = 0.2, no integral, no null-space torque, no Coriolis terms.
   # K_v is not published: 2 sqrt(K_p) (critical damping of the ideal loop).
   paper:
+    expected: fail   # the paper's gains: diverge or miss the targets (docs/paper-reexamined.md)
     jacobian: relative
     inertia: paper
     force_law: paper
@@ -140,6 +141,7 @@ configurations:
     coriolis: false
   # the paper's with the exact Λ_R (ablation, docs/paper-reexamined.md)
   paper_exact_inertia:
+    expected: fail   # the paper's gains: diverge or miss the targets (docs/paper-reexamined.md)
     jacobian: relative
     inertia: exact
     force_law: paper
@@ -151,6 +153,7 @@ configurations:
     coriolis: false
   # the paper's with the force outside Λ_R (ablation)
   paper_unified_law:
+    expected: fail   # the paper's gains: diverge or miss the targets (docs/paper-reexamined.md)
     jacobian: relative
     inertia: paper
     force_law: unified
@@ -162,6 +165,7 @@ configurations:
     coriolis: false
   # the paper's gains with both fixes (ablation)
   paper_exact_unified:
+    expected: fail   # the paper's gains: diverge or miss the targets (docs/paper-reexamined.md)
     jacobian: relative
     inertia: exact
     force_law: unified
@@ -184,10 +188,24 @@ disturbances:
     attractor: {mode: external_force, stiffness: 300, damping: 40, start_s: 2,
                 components: [{axis: [0, 1, 0], amplitude: 0.14, period_s: 8}, {axis: [0, 0, 1], amplitude: 0.12, period_s: 5}]}
     push: {link: lwr_link_4, force: [0, 0, 30], start_s: 3, period_s: 4}
+# What every run of Experiment 1 must meet (README.md, docs/control.md): metrics.json's
+# targets_met and targets_missed, the summary's targets column. Runs marked `expected: fail` are
+# expected to miss them.
+targets:
+  force_mean_error_max_N: 0.5                       # mean force within 0.5 N of f_d
+  force_rms_error_max_N: {125: 1.5, 1000: 1.0}
+  contact_fraction_min: 0.99
+  position_rms_error_max_m: {125: 0.010, 1000: 0.005}
+  reference_travel_min_m: 0.1                       # runs with a disturbance: the operator moves A
 runs:
-  - {configuration: default, rate_hz: 125, disturbance: [none, horizontal, vertical, both_nullspace, by_hand]}
-  - {configuration: default_1khz, rate_hz: 1000, disturbance: [none, horizontal, vertical, both_nullspace, by_hand]}
-  - {configuration: hand_guided, rate_hz: 125, disturbance: by_hand}
+  - {configuration: default, rate_hz: 125, disturbance: [none, horizontal, vertical, both_nullspace]}
+  # A person's hand on A's gripper (docs/drive-train.md#a-person-moving-the-reference-arm): at
+  # 125 Hz the default loses the chain and the hand-guided configuration holds it at 13 mm; at
+  # 1 kHz the default's pose hold lets the hand move A only 0.07 m.
+  - {configuration: default, rate_hz: 125, disturbance: by_hand, expected: fail}
+  - {configuration: default_1khz, rate_hz: 1000, disturbance: [none, horizontal, vertical, both_nullspace]}
+  - {configuration: default_1khz, rate_hz: 1000, disturbance: by_hand, expected: fail}
+  - {configuration: hand_guided, rate_hz: 125, disturbance: by_hand, expected: fail}
   - {configuration: hand_guided_1khz, rate_hz: 1000, disturbance: by_hand}
   - {configuration: paper, rate_hz: 125, disturbance: [none, horizontal, vertical, both_nullspace]}
   # The ablation at 125 Hz (docs/paper-reexamined.md): eq. 17 or the exact Λ_R × the paper's or

@@ -104,6 +104,15 @@ disturbances:   # chain_cleaning.yaml's; times from the start of the wiping
     attractor: {stiffness: 300, damping: 40, start_s: 2,
                 components: [{axis: [0, 1, 0], amplitude: 0.14, period_s: 8}, {axis: [0, 0, 1], amplitude: 0.12, period_s: 5}]}
     push: {link: lwr_link_4, force: [0, 0, 30], start_s: 3, period_s: 4}
+# What every run of Experiment 1 must meet (README.md, docs/vision.md), from steady contact on:
+# metrics.json's targets_met and targets_missed, the summary's targets column.
+targets:
+  force_mean_error_max_N: 0.5                       # mean force within 0.5 N of f_d
+  force_rms_error_max_N: {125: 1.5, 1000: 1.0}
+  contact_fraction_min: 0.99
+  position_rms_error_max_m: {125: 0.010, 1000: 0.005}
+  reference_travel_min_m: 0.1                       # runs with a disturbance: the operator moves A
+  contact_onset_peak_max_N: 15                      # from the first touch to steady contact
 runs:
   - {configuration: default, rate_hz: 125, disturbance: [none, horizontal, vertical, both_nullspace]}
   - {configuration: default_1khz, rate_hz: 1000, disturbance: [none, horizontal, vertical, both_nullspace]}

@@ -13,6 +13,8 @@ Reads DIR/metrics.json and DIR/log_<run>.csv and writes, in DIR/plots/:
   <run>_onset.png      for a task sequence (scenarios/chain_cleaning_vision.yaml): the force from
                        the guarded move to steady contact, with the detection and the 15 N bound.
 For a task sequence the time before steady contact (approach_s) is shaded and the phases marked.
+Titles say DIVERGED (with the time; the axes end there, at the last logged cycle), UNSTABLE or
+which targets a run missed; metrics without a value (null) print as "—".
 """
 import json
 import os
@@ -44,8 +46,35 @@ def jac_label(run):
 
 
 def title(run):
-    return "%s  (%s, %s Λ, %.0f Hz, %s)" % (run["name"], jac_label(run), run.get("inertia", "?"),
-                                             run.get("control_rate_hz", 0), run.get("disturbance", ""))
+    return "%s  (%s, %s Λ, %.0f Hz, %s)%s" % (run["name"], jac_label(run), run.get("inertia", "?"),
+                                               run.get("control_rate_hz", 0), run.get("disturbance", ""), status(run))
+
+
+def number(value, format, scale=1.0):
+    """A metric as text; "—" for null (a run that diverged has no errors, docs/control.md)."""
+    return "—" if value is None else format % (scale * value)
+
+
+def status(run):
+    """ — DIVERGED at t / UNSTABLE / targets missed, for a run that is not a good one."""
+    if run.get("diverged"):
+        return " — DIVERGED at %s s" % number(run.get("diverged_at_s"), "%.2f")
+    if run.get("stable") is False:
+        return " — UNSTABLE"
+    if run.get("targets_met") is False:
+        return " — targets missed" + (" (as expected)" if run.get("expected") == "fail" else "")
+    return ""
+
+
+def limit_time_axis(ax, log, run):
+    """The axis spans the logged data (a run that diverged early is not squeezed into the settling
+    time) and marks the divergence."""
+    t = log["t"]
+    end = max(t[-1], t[0] + 1e-3)
+    if run.get("diverged") and run.get("diverged_at_s") is not None:
+        end = max(end, run["diverged_at_s"])
+        ax.axvline(run["diverged_at_s"], color="tab:red", lw=1.2, ls="-")
+    ax.set_xlim(t[0], end)
 
 
 # TaskPhase's order (include/reldyn/control/task_sequencer.hpp): the log's `phase` column.
@@ -135,11 +164,24 @@ def run_figure(log, run, out):
     axs[3].legend(loc="best", fontsize=7)
     shade_settle(axs[3], run)
     axs[3].set_xlabel("t [s]")
-    m = ("f_mean %.2f N (desired %.0f), f_rms err %.2f N, contact %.1f %%, pos RMS %.2f mm, travel %.3f m%s" %
-         (run["force_mean_N"], run["force_desired_N"], run["force_rms_error_N"], 100 * run["contact_fraction"],
-          1000 * run["position_rms_error_m"], run["reference_travel_m"],
-          ", DIVERGED" if run.get("diverged") else ""))
-    fig.suptitle(title(run) + "\n" + m, fontsize=9)
+    for ax in axs:
+        limit_time_axis(ax, log, run)
+    if run.get("diverged") and run.get("diverged_at_s") is not None:
+        axs[0].text(run["diverged_at_s"], 1.0, "diverged ", transform=axs[0].get_xaxis_transform(), fontsize=7,
+                    va="top", ha="right", color="tab:red")
+    m = ("f_mean %s N (desired %.0f), f_rms err %s N, contact %s %%, pos RMS %s mm, travel %.3f m" %
+         (number(run["force_mean_N"], "%.2f"), run["force_desired_N"], number(run["force_rms_error_N"], "%.2f"),
+          number(run["contact_fraction"], "%.1f", 100), number(run["position_rms_error_m"], "%.2f", 1000),
+          run["reference_travel_m"]))
+    why = []
+    if run.get("diverged"):
+        why.append("DIVERGED at %s s: %s" % (number(run.get("diverged_at_s"), "%.2f"), run.get("failure", "")))
+    elif run.get("stable") is False:
+        why.append("UNSTABLE: " + run.get("unstable_reason", ""))
+    elif run.get("targets_missed"):
+        why.append("missed: " + "; ".join(run["targets_missed"]))
+    failed = run.get("diverged") or run.get("stable") is False
+    fig.suptitle("\n".join([title(run), m] + why), fontsize=9, color="tab:red" if failed else "black")
     fig.tight_layout()
     fig.savefig(out, dpi=90)
     plt.close(fig)
@@ -170,8 +212,8 @@ def onset_figure(log, run, out):
     ax.set_xlabel("t [s]")
     ax.set_ylabel("force [N]")
     ax.legend(loc="center right", fontsize=7)
-    ax.set_title("%s: contact onset, peak %.1f N in the first second" % (run["name"], run["contact_onset_peak_N"]),
-                 fontsize=9)
+    ax.set_title("%s: contact onset, peak %s N from the first touch to steady contact" %
+                 (run["name"], number(run["contact_onset_peak_N"], "%.1f")), fontsize=9)
     fig.tight_layout()
     fig.savefig(out, dpi=100)
     plt.close(fig)
@@ -181,11 +223,13 @@ def compare_force(logs, runs, out):
     n = len(runs)
     cols = 2 if n > 1 else 1
     rows = (n + cols - 1) // cols
-    fig, axs = plt.subplots(rows, cols, figsize=(6 * cols, 2.4 * rows), sharex=True, squeeze=False)
+    fig, axs = plt.subplots(rows, cols, figsize=(6 * cols, 2.4 * rows), squeeze=False)  # own time axes: runs diverge
     for k, run in enumerate(runs):
         ax = axs[k // cols][k % cols]
         force_panel(ax, logs[run["name"]], run, label=(k == 0))
-        ax.set_title(title(run), fontsize=8)
+        failed = run.get("diverged") or run.get("stable") is False
+        ax.set_title(title(run), fontsize=8, color="tab:red" if failed else "black")
+        limit_time_axis(ax, logs[run["name"]], run)
         fd = run["force_desired_N"]
         ax.set_ylim(min(0, 2.5 * fd) - 5, max(0, 2.5 * fd) + 5)
     for k in range(n, rows * cols):
@@ -199,19 +243,22 @@ def compare_force(logs, runs, out):
 
 def jacobian_pair(logs, a, b, out):
     """Fig. 7 (force) and Fig. 8 (position error) for J_R (a) beside J'_R (b)."""
-    fig, axs = plt.subplots(3, 2, figsize=(11, 7), sharex=True, sharey="row")
+    fig, axs = plt.subplots(3, 2, figsize=(11, 7), sharex="col", sharey="row")
     for col, run in enumerate((a, b)):
         log = logs[run["name"]]
         t = log["t"]
         force_panel(axs[0][col], log, run, label=(col == 0))
         fd = run["force_desired_N"]
         axs[0][col].set_ylim(min(0, 2.5 * fd) - 5, max(0, 2.5 * fd) + 5)
-        axs[0][col].set_title("%s: f_mean %.1f N, contact %.1f %%" % (jac_label(run), run["force_mean_N"],
-                                                                     100 * run["contact_fraction"]), fontsize=9)
+        axs[0][col].set_title("%s: f_mean %s N, contact %s %%%s" % (jac_label(run), number(run["force_mean_N"], "%.1f"),
+                                                                  number(run["contact_fraction"], "%.1f", 100),
+                                                                  status(run)), fontsize=9)
+        limit_time_axis(axs[0][col], log, run)
         for ax, a_ in zip(axs[1:, col], "xz"):
             ax.plot(t, 1000 * (log["p_rel_" + a_] - log["p_rel_d_" + a_]), lw=0.8)
             ax.set_ylabel("e_R%s [mm]" % a_)
             shade_settle(ax, run)
+            limit_time_axis(ax, log, run)
         axs[2][col].set_xlabel("t [s]")
     fig.suptitle("%s, %.0f Hz: J_R (left) vs J'_R (right)" % (a["configuration"], a["control_rate_hz"]), fontsize=10)
     fig.tight_layout()

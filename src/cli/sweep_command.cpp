@@ -112,6 +112,7 @@ void run_sweep(const SweepOptions& o) {
   const fs::path out(o.out);
   create_output_dir(out / "models");
   sim::SweepResults results(out.string(), job, o.retry_failed);
+  if (!job.duration_note.empty()) std::fprintf(stderr, "reldyn: warning: %s\n", job.duration_note.c_str());
   const std::size_t pending = results.pending().size();
   const int jobs = static_cast<int>(std::min<std::size_t>(o.jobs ? o.jobs : default_jobs(), std::max<std::size_t>(pending, 1)));
   results.note("sweep " + job.spec.name + ": " + std::to_string(pending) + " of " + std::to_string(job.cases.size()) +

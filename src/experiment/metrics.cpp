@@ -2,8 +2,11 @@
 
 #include <cmath>
 #include <cstdio>
+#include <cstring>
 #include <map>
 #include <stdexcept>
+
+#include "reldyn/experiment/run_targets.hpp"
 
 namespace reldyn::experiment {
 
@@ -108,7 +111,16 @@ const std::vector<Metric>& run_metric_table() {
                       {"tool_contact_before_guarded_move_N", r.sequence.early_contact}};
        }},
       {"diverged", [](S, R r) -> MetricValue { return r.diverged; }},
+      {"diverged_at_s", [](S, R r) -> MetricValue { return r.diverged_at_s; }},
       {"failure", [](S, R r) -> MetricValue { return r.failure; }},
+      // Whether the run can be read at all, and whether it did what its experiment asks.
+      {"stable", [](S, R r) -> MetricValue { return r.stable; }},
+      {"unstable_reason", [](S, R r) -> MetricValue { return r.unstable_reason; }},
+      {"contact_lost_at_s", [](S, R r) -> MetricValue { return r.contact_lost_at_s; }},
+      {"contact_lost_for_s", [](S, R r) -> MetricValue { return r.contact_lost_for_s; }},
+      {"expected", [](S s, R r) -> MetricValue { return std::string(expected_to_fail(s, r.spec) ? "fail" : "pass"); }},
+      {"targets_met", [](S s, R r) -> MetricValue { return missed_targets(s, r).empty(); }},
+      {"targets_missed", [](S s, R r) -> MetricValue { return missed_targets(s, r); }},
   };
   return table;
 }
@@ -118,6 +130,36 @@ std::vector<std::pair<std::string, MetricValue>> run_metrics(const Scenario& s, 
   for (const Metric& m : run_metric_table()) out.emplace_back(m.key, m.value(s, r));
   return out;
 }
+
+namespace {
+
+constexpr int kVerdictWidth = 19;
+
+// The verdict on the targets and, for a run that missed them, why.
+std::string verdict_text(const Metrics& metrics) {
+  const bool met = std::get<bool>(metric_value(metrics, "targets_met"));
+  const bool expected_fail = std::get<std::string>(metric_value(metrics, "expected")) == "fail";
+  const char* verdict = met ? (expected_fail ? "met (expected fail)" : "met")
+                            : (expected_fail ? "missed, as expected" : "MISSED");
+  char cell[64];
+  std::snprintf(cell, sizeof cell, " %s", verdict);
+  std::string why;
+  if (std::get<bool>(metric_value(metrics, "diverged"))) {
+    char at[64];
+    std::snprintf(at, sizeof at, "DIVERGED at %.2f s", std::get<double>(metric_value(metrics, "diverged_at_s")));
+    const std::string& failure = std::get<std::string>(metric_value(metrics, "failure"));
+    why = at + (failure.empty() ? "" : ": " + failure);
+  } else {
+    for (std::string line : std::get<std::vector<std::string>>(metric_value(metrics, "targets_missed"))) {
+      if (line.rfind("unstable: ", 0) == 0) line = "UNSTABLE: " + line.substr(10);
+      why += (why.empty() ? "" : "; ") + line;
+    }
+  }
+  if (why.empty()) return cell;
+  return cell + std::string(kVerdictWidth - std::strlen(verdict), ' ') + " | " + why;
+}
+
+}  // namespace
 
 std::string summary_header(int name_width) {
   char cell[64];
@@ -129,7 +171,7 @@ std::string summary_header(int name_width) {
     std::snprintf(cell, sizeof(cell), " %*s", width, m.column);
     line += cell;
   }
-  return line;
+  return line + " targets";
 }
 
 std::string summary_row(const Scenario& s, const RunResult& r, int name_width) {
@@ -143,11 +185,44 @@ std::string summary_row(const std::vector<std::pair<std::string, MetricValue>>& 
   std::string line = cell;
   for (const Metric& m : run_metric_table()) {
     if (!m.column) continue;
-    std::snprintf(cell, sizeof(cell), m.format, m.scale * std::get<double>(value(m.key)));
+    const double v = std::get<double>(value(m.key));
+    if (std::isnan(v)) {
+      std::snprintf(cell, sizeof(cell), "%*s", std::snprintf(nullptr, 0, m.format, 0.0), "-");
+    } else {
+      std::snprintf(cell, sizeof(cell), m.format, m.scale * v);
+    }
     line += " " + std::string(cell);
   }
-  if (std::get<bool>(value("diverged"))) return line + " DIVERGED: " + std::get<std::string>(value("failure"));
-  return line + sequence_text(metrics);
+  return line + verdict_text(metrics) + sequence_text(metrics);
+}
+
+std::string summary_legend() {
+  return "columns: Hz control rate; f_d[N], f_mean the desired and the mean contact force along the force axis (N),\n"
+         "  f_rms its RMS error (N); contact the share of control cycles in contact; pos_rms, rot_rms the relative\n"
+         "  position (mm) and orientation (rad) RMS errors: all from settle_s after the task's start on, \"-\" no value\n"
+         "  (a run that diverged has no errors); travel the reference end-effector's largest distance from its start (m);\n"
+         "  tau the largest applied |joint torque| / its limit (1.00: at the limit); RTF real-time factor, simulated\n"
+         "  time / wall-clock time.\n"
+         "targets: the scenario's targets (its `targets:`, docs/scenario-files.md) met or MISSED; \"as expected\": the\n"
+         "  run is marked `expected: fail` (the paper's configuration). UNSTABLE: torques at a limit in more than 1 %\n"
+         "  of the control cycles, or contact lost for 0.05 s after 0.5 s of steady contact (docs/control.md#metrics).";
+}
+
+std::string summary_totals(const Scenario& s, const std::vector<RunResult>& results) {
+  int met = 0, missed_as_expected = 0, missed = 0, met_unexpectedly = 0;
+  for (const RunResult& r : results) {
+    const bool ok = missed_targets(s, r).empty(), expected_fail = expected_to_fail(s, r.spec);
+    met += ok && !expected_fail;
+    met_unexpectedly += ok && expected_fail;
+    missed_as_expected += !ok && expected_fail;
+    missed += !ok && !expected_fail;
+  }
+  char line[256];
+  std::snprintf(line, sizeof line, "%zu runs: %d meet their targets, %d miss them as expected (expected: fail), %d MISS them",
+                results.size(), met, missed_as_expected, missed);
+  std::string text = line;
+  if (met_unexpectedly) text += ", " + std::to_string(met_unexpectedly) + " meet them though expected to fail";
+  return text;
 }
 
 }  // namespace reldyn::experiment

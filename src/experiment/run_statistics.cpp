@@ -1,6 +1,8 @@
 #include "reldyn/experiment/run_statistics.hpp"
 
 #include <cmath>
+#include <cstdio>
+#include <limits>
 
 namespace reldyn::experiment {
 
@@ -45,6 +47,27 @@ void RunStatistics::add(const Tick& tick, const HybridControllerData& cd, const 
   sum_o2_ += tick.rot_err.squaredNorm();
   n_contact_ += tick.contact;
   ++n_stats_;
+  track_contact(tick);
+}
+
+void RunStatistics::track_contact(const Tick& tick) {
+  const double t = tick.t, period = std::isnan(previous_t_) ? 0.0 : t - previous_t_;
+  previous_t_ = t;
+  if (tick.contact) {
+    gap_since_ = NAN;
+    if (std::isnan(contact_since_)) contact_since_ = t;
+    if (t - contact_since_ + period >= kSteadyContactS) steady_ = true;
+    return;
+  }
+  contact_since_ = NAN;
+  if (!steady_) return;
+  if (std::isnan(gap_since_)) gap_since_ = t;
+  const double gap = t - gap_since_ + period;  // this cycle counts as a whole period out of contact
+  RunResult& r = partial_;
+  if (std::isnan(r.contact_lost_at_s) ? gap >= kContactLossS : r.contact_lost_at_s == gap_since_) {
+    r.contact_lost_at_s = gap_since_;
+    r.contact_lost_for_s = gap;
+  }
 }
 
 void RunStatistics::finish(RunResult& r) const {
@@ -54,21 +77,43 @@ void RunStatistics::finish(RunResult& r) const {
   r.max_torque_ratio = p.max_torque_ratio;
   r.max_torque_ratio_requested = p.max_torque_ratio_requested;
   r.max_condition_number = p.max_condition_number;
-  r.max_position_error = p.max_position_error;
   r.min_joint_limit_margin_rad = p.min_joint_limit_margin_rad;
   r.closest_limit_joint = p.closest_limit_joint;
-  if (n_stats_ > 0) {
-    r.force_mean = sum_f_ / n_stats_;
-    r.force_sensor_mean = sum_fs_ / n_stats_;
-    r.force_rms_error = std::sqrt(sum_f2_ / n_stats_);
-    r.contact_fraction = static_cast<double>(n_contact_) / n_stats_;
-    r.position_rms_error = std::sqrt(sum_p2_ / n_stats_);
-    r.orientation_rms_error = std::sqrt(sum_o2_ / n_stats_);
-  }
+  constexpr double none = std::numeric_limits<double>::quiet_NaN();
+  // No sample in the window (a run that ended before it): no value. A run that diverged: its
+  // errors would describe a run cut short, only its contact until then is kept.
+  const bool window = n_stats_ > 0, errors = window && !r.diverged;
+  r.force_mean = errors ? sum_f_ / n_stats_ : none;
+  r.force_sensor_mean = errors ? sum_fs_ / n_stats_ : none;
+  r.force_rms_error = errors ? std::sqrt(sum_f2_ / n_stats_) : none;
+  r.position_rms_error = errors ? std::sqrt(sum_p2_ / n_stats_) : none;
+  r.max_position_error = errors ? p.max_position_error : none;
+  r.orientation_rms_error = errors ? std::sqrt(sum_o2_ / n_stats_) : none;
+  r.contact_fraction = window ? static_cast<double>(n_contact_) / n_stats_ : none;
   const double ticks = std::max<long>(n_ticks_, 1);
   r.saturated_fraction = n_saturated_ / ticks;
   r.regularised_fraction = n_regularised_ / ticks;
   r.joint_limit_fraction = n_at_limit_ / ticks;
+  r.contact_lost_at_s = p.contact_lost_at_s;
+  r.contact_lost_for_s = p.contact_lost_for_s;
+  std::string why;
+  char text[160];
+  if (r.diverged) {
+    std::snprintf(text, sizeof text, "diverged at %.3f s", r.diverged_at_s);
+    why = text;
+  }
+  if (r.saturated_fraction > kMaxSaturatedFraction) {
+    std::snprintf(text, sizeof text, "torques at a limit in %.1f %% of the control cycles (more than %.0f %%)",
+                  100 * r.saturated_fraction, 100 * kMaxSaturatedFraction);
+    why += (why.empty() ? "" : "; ") + std::string(text);
+  }
+  if (!std::isnan(r.contact_lost_at_s)) {
+    std::snprintf(text, sizeof text, "contact lost at %.3f s for %.3f s after steady contact", r.contact_lost_at_s,
+                  r.contact_lost_for_s);
+    why += (why.empty() ? "" : "; ") + std::string(text);
+  }
+  r.stable = why.empty();
+  r.unstable_reason = why;
 }
 
 }  // namespace reldyn::experiment

@@ -2,6 +2,7 @@
 #include "reldyn/experiment/scenario.hpp"
 
 #include <cmath>
+#include <cstdio>
 #include <set>
 
 #include "reldyn/control/controller_settings.hpp"
@@ -66,6 +67,10 @@ ConfigurationSpec read_configuration(const Reader& r, const YAML::Node& n, const
     const std::string where = Reader::join(key, k);
     if (k == "model_friction") {
       spec.friction = r.choice<DriveModel>(item.second, where);
+      continue;
+    }
+    if (k == "expected") {
+      spec.expected_fail = r.choice(item.second, where, {"pass", "fail"}) == "fail";
       continue;
     }
     if (k == "model_drive_inertia") {
@@ -224,7 +229,7 @@ void read_reference_task(const Reader& r, const YAML::Node& rt, Scenario& s) {
 
 // Every (configuration, rate, disturbance) of one runs[] entry.
 void read_run(const Reader& r, const YAML::Node& n, const std::string& k, Scenario& s, std::set<std::string>& names) {
-  r.keys(n, k, {"name", "configuration", "rate_hz", "disturbance", "jacobian", "drive"}, {"configuration"});
+  r.keys(n, k, {"name", "configuration", "rate_hz", "disturbance", "jacobian", "drive", "expected"}, {"configuration"});
   const std::vector<std::string> configurations = r.strings(n["configuration"], k + ".configuration");
   for (const std::string& conf : configurations) {
     if (!s.configurations.count(conf)) r.fail(k + ".configuration", "names no configuration ('" + conf + "')");
@@ -247,6 +252,7 @@ void read_run(const Reader& r, const YAML::Node& n, const std::string& k, Scenar
   RunSpec run;
   if (n["jacobian"]) run.jacobian = r.choice<RelativeJacobian>(n["jacobian"], k + ".jacobian");
   if (n["drive"]) run.plant_drive = r.boolean(n["drive"], k + ".drive");
+  if (n["expected"]) run.expected_fail = r.choice(n["expected"], k + ".expected", {"pass", "fail"}) == "fail";
   const std::string jacobian = !run.jacobian ? "" : (*run.jacobian == RelativeJacobian::relative ? "_JR" : "_JpR");
   const std::string plant = run.plant_drive && !*run.plant_drive && s.plant.drive ? "_ideal" : "";
   const bool single = configurations.size() == 1 && rates.size() == 1 && disturbances.size() == 1;
@@ -263,6 +269,43 @@ void read_run(const Reader& r, const YAML::Node& n, const std::string& k, Scenar
         s.runs.push_back(run);
       }
     }
+  }
+}
+
+// A target's limit: a number, or a mapping of control rates to numbers.
+RateLimit read_limit(const Reader& r, const YAML::Node& n, const std::string& key, bool fraction) {
+  RateLimit limit;
+  auto value = [&](const YAML::Node& v, const std::string& where) {
+    const double x = r.non_negative(v, where);
+    if (fraction && x > 1.0) r.fail(where, "must be in [0, 1]");
+    return x;
+  };
+  if (!n.IsMap()) {
+    limit.all = value(n, key);
+    return limit;
+  }
+  if (n.size() == 0) r.fail(key, "must be a number or a mapping of control rates (Hz) to numbers");
+  for (const auto& item : n) {
+    const std::string where = Reader::join(key, Reader::one_line(item.first));
+    limit.by_rate[r.positive(item.first, where)] = value(item.second, where);
+  }
+  return limit;
+}
+
+void read_targets(const Reader& r, const YAML::Node& t, Scenario& s) {
+  r.keys(t, "targets", {"force_mean_error_max_N", "force_rms_error_max_N", "contact_fraction_min",
+                        "position_rms_error_max_m", "reference_travel_min_m", "contact_onset_peak_max_N"});
+  RunTargets& o = s.targets;
+  for (auto [name, limit] : {std::pair{"force_mean_error_max_N", &o.force_mean_error_max_N},
+                             std::pair{"force_rms_error_max_N", &o.force_rms_error_max_N},
+                             std::pair{"contact_fraction_min", &o.contact_fraction_min},
+                             std::pair{"position_rms_error_max_m", &o.position_rms_error_max_m},
+                             std::pair{"reference_travel_min_m", &o.reference_travel_min_m},
+                             std::pair{"contact_onset_peak_max_N", &o.contact_onset_peak_max_N}}) {
+    if (t[name]) *limit = read_limit(r, t[name], std::string("targets.") + name, limit == &o.contact_fraction_min);
+  }
+  if (o.contact_onset_peak_max_N.given() && !s.vision.enabled) {
+    r.fail("targets.contact_onset_peak_max_N", "applies to a task sequence only (the scenario has no 'sequence')");
   }
 }
 
@@ -304,7 +347,8 @@ Scenario load_scenario(const std::string& path) {
   const Reader r = Reader::load(path, "scenario");
   const YAML::Node& root = r.root();
   std::set<std::string> sections = {"scenario", "setup", "duration_s", "settle_s", "force_ramp_s", "plant", "initial",
-                                    "task", "sensor", "reference_task", "configurations", "disturbances", "runs"};
+                                    "task", "sensor", "reference_task", "configurations", "disturbances", "runs",
+                                    "targets"};
   sections.insert(std::begin(kVisionSections), std::end(kVisionSections));
   r.keys(root, "", sections, {"scenario", "setup", "duration_s", "initial", "task", "configurations", "runs"});
   Scenario s;
@@ -344,7 +388,30 @@ Scenario load_scenario(const std::string& path) {
   for (std::size_t i = 0; i < root["runs"].size(); ++i) {
     read_run(r, root["runs"][i], "runs[" + std::to_string(i) + "]", s, names);
   }
+  if (root["targets"]) read_targets(r, root["targets"], s);
+  for (const RunSpec& run : s.runs) check_target_rates(s, run.rate_hz, "run " + run.name);
   return s;
+}
+
+double RateLimit::at(double rate_hz) const {
+  const auto it = by_rate.find(rate_hz);
+  return it != by_rate.end() ? it->second : all;
+}
+
+void check_target_rates(const Scenario& s, double rate_hz, const std::string& what) {
+  const RunTargets& o = s.targets;
+  for (auto [name, limit] : {std::pair{"force_mean_error_max_N", &o.force_mean_error_max_N},
+                             std::pair{"force_rms_error_max_N", &o.force_rms_error_max_N},
+                             std::pair{"contact_fraction_min", &o.contact_fraction_min},
+                             std::pair{"position_rms_error_max_m", &o.position_rms_error_max_m},
+                             std::pair{"reference_travel_min_m", &o.reference_travel_min_m},
+                             std::pair{"contact_onset_peak_max_N", &o.contact_onset_peak_max_N}}) {
+    if (limit->given() && std::isnan(limit->at(rate_hz))) {
+      char rate[32];
+      std::snprintf(rate, sizeof rate, "%g", rate_hz);
+      throw Error(s.path + ": 'targets." + name + "' has no limit for " + rate + " Hz (" + what + ")");
+    }
+  }
 }
 
 const RunSpec& find_run(const Scenario& s, const std::string& name) {
@@ -354,10 +421,17 @@ const RunSpec& find_run(const Scenario& s, const std::string& name) {
   throw Error("no run '" + name + "' in " + s.path);
 }
 
-void set_duration(Scenario& s, double duration_s) {
+std::string set_duration(Scenario& s, double duration_s) {
   if (!(duration_s > 0.0) || !std::isfinite(duration_s)) throw Error("--duration must be > 0");
   s.duration_s = duration_s;
-  if (s.settle_s >= s.duration_s) s.settle_s = 0.5 * s.duration_s;
+  if (s.settle_s < s.duration_s) return "";
+  char text[200];
+  std::snprintf(text, sizeof text,
+                "--duration %g s is not longer than the scenario's settle_s (%g s): the statistics are taken after %g s "
+                "(half the duration)",
+                duration_s, s.settle_s, 0.5 * duration_s);
+  s.settle_s = 0.5 * s.duration_s;
+  return text;
 }
 
 }  // namespace reldyn::experiment

@@ -198,6 +198,7 @@ RunResult run_scenario_run(const Scenario& scenario, const RunSpec& run, const R
         if (!((tick.p_rel - target.position).norm() <= 0.5)) throw Error("relative position error above 0.5 m");
       } catch (const Error& e) {
         res.diverged = true;
+        res.diverged_at_s = t;
         res.failure = e.what();
         break;
       }

@@ -126,7 +126,11 @@ void SequencedTask::after_step(const Plant& plant) {
     onset_time_ = t;
     truth_.contact_onset_peak = 0.0;
   }
-  if (t - onset_time_ <= 1.0) truth_.contact_onset_peak = std::max(truth_.contact_onset_peak, contact.normal_force);
+  // From the first touch until steady contact (the wiping's start; or the run's end without it).
+  const bool steady = phase == TaskPhase::wiping || phase == TaskPhase::failed;
+  if (!std::isnan(onset_time_) && !steady) {
+    truth_.contact_onset_peak = std::max(truth_.contact_onset_peak, contact.normal_force);
+  }
 }
 
 void SequencedTask::finish(RunResult& result, const std::string& render_dir, const std::string& name) const {

@@ -62,39 +62,6 @@ std::string perturbed_urdf(const std::string& urdf, double mass_error, const std
   return printer.CStr();
 }
 
-std::string rpy_text(const Matrix3& R) {  // URDF rpy of R = Rz(y) Ry(p) Rx(r)
-  const double pitch = std::asin(std::clamp(-R(2, 0), -1.0, 1.0));
-  return "[" + number_text(std::atan2(R(2, 1), R(2, 2))) + ", " + number_text(pitch) + ", " +
-         number_text(std::atan2(R(1, 0), R(0, 0))) + "]";
-}
-
-std::string list_text(const VectorX& v) {
-  std::string text;
-  for (Eigen::Index i = 0; i < v.size(); ++i) text += (i ? ", " : "") + number_text(v(i));
-  return "[" + text + "]";
-}
-
-// The arm's drive block, as the setup gave it (the controller's model keeps its drive knowledge).
-std::string drive_yaml(const ArmSetup& arm) {
-  if (!arm.has_drive) return "";
-  const DriveTrain& d = arm.drive;
-  std::string text = ", drive: {armature: " + list_text(d.armature) + ", viscous: " + list_text(d.viscous) +
-                     ", coulomb: " + list_text(d.coulomb) + ", joint_damping: " + list_text(d.joint_damping);
-  if (d.elastic()) text += ", joint_stiffness: " + list_text(d.joint_stiffness);
-  if (d.torque_loop.rate_hz > 0) {
-    text += ", torque_loop: {gain: " + number_text(d.torque_loop.gain) + ", damping: " + number_text(d.torque_loop.damping) +
-            ", rate_hz: " + number_text(d.torque_loop.rate_hz) + "}";
-  }
-  return text + "}";
-}
-
-std::string arm_yaml(const ArmSetup& arm, const std::string& urdf) {
-  const Vector3& p = arm.base_in_world.position;
-  return "{urdf: '" + urdf + "', base_link: '" + arm.base_link + "', tip_link: '" + arm.tip_link +
-         "', base_in_world: {position: [" + number_text(p.x()) + ", " + number_text(p.y()) + ", " + number_text(p.z()) +
-         "], rpy: " + rpy_text(arm.base_in_world.rotation) + "}" + drive_yaml(arm) + "}";
-}
-
 // The controller's model for one (mass error, COM error): perturbed URDFs and a setup file.
 std::string model_variant(const Scenario& scenario, const SweepSpec& sweep, const fs::path& models_dir,
                           double mass_error, double com_error) {
@@ -109,12 +76,18 @@ std::string model_variant(const Scenario& scenario, const SweepSpec& sweep, cons
   write_atomically(urdf_A.string(), perturbed_urdf(truth.arm_A.urdf, mass_error, {}, Vector3::Zero()));
   write_atomically(urdf_B.string(), perturbed_urdf(truth.arm_B.urdf, mass_error, scenario.sensor.tool_links,
                                           com_error * sweep.tool_com_axis));
+  // The setup file as written but for the URDFs: every other number (the mounting's rpy, the
+  // drive blocks) parses to the same bits as the plant's, so a case without model errors runs
+  // exactly as `reldyn sim` runs the scenario.
+  YAML::Node copy = YAML::LoadFile(truth.path);
+  copy["arms"]["A"]["urdf"] = urdf_A.string();
+  copy["arms"]["B"]["urdf"] = urdf_B.string();
+  YAML::Emitter emitter;
+  emitter << copy;
   std::ostringstream out;
-  out << "# The controller's model in reldyn sweep " << sweep.path << ": link masses x" << 1.0 + mass_error
-      << ", tool COM shifted by " << com_error << " m\n"
-      << "world: {gravity: [" << number_text(truth.gravity_world.x()) << ", " << number_text(truth.gravity_world.y())
-      << ", " << number_text(truth.gravity_world.z()) << "]}\narms:\n  A: " << arm_yaml(truth.arm_A, urdf_A.string())
-      << "\n  B: " << arm_yaml(truth.arm_B, urdf_B.string()) << "\n";
+  out << "# The controller's model in reldyn sweep " << sweep.path << ": " << truth.path << " with link masses x"
+      << 1.0 + mass_error << ", tool COM shifted by " << com_error << " m\n"
+      << emitter.c_str() << "\n";
   write_atomically(setup.string(), out.str());
   return setup.string();
 }
@@ -264,6 +237,7 @@ Scenario sweep_scenario(const SweepSpec& sw) {
     }
   }
   for (double rate : sw.grid[key_index("rate_hz")]) {
+    check_target_rates(base, rate, "sweep " + sw.path + ", grid.rate_hz");
     const double ratio = 1.0 / (rate * base.plant.timestep);
     if (std::abs(ratio - std::round(ratio)) > 1e-9 || std::round(ratio) < 1) {
       throw Error(sw.path + ": 'grid.rate_hz' " + number_text(rate) + " Hz does not divide the plant rate " +
@@ -293,7 +267,7 @@ std::vector<SweepCase> sweep_cases(const SweepSpec& sw) {
 RunResult run_sweep_case(const SweepSpec& sw, const Scenario& base, const SweepCase& c, const std::string& models_dir) {
   Scenario s = base;
   s.controller_setup_path = model_variant(base, sw, models_dir, c.value("link_mass_error"), c.value("tool_com_error_m"));
-  RunSpec run{c.name, "", sw.disturbance, sw.jacobian, 125.0, std::nullopt};
+  RunSpec run{c.name, "", sw.disturbance, sw.jacobian, 125.0, std::nullopt, std::nullopt};
   for (std::size_t i = 0; i < sweep_grid_keys().size(); ++i) {
     const SweepGridKey& k = sweep_grid_keys()[i];
     if (k.apply && !std::isnan(c.values[i])) k.apply(c.values[i], s, run);

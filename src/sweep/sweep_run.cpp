@@ -115,7 +115,7 @@ SweepJob load_sweep_job(const std::string& path, double duration_s) {
   SweepJob job;
   job.spec = load_sweep(path);
   job.scenario = sweep_scenario(job.spec);
-  if (duration_s != 0.0) set_duration(job.scenario, duration_s);
+  if (duration_s != 0.0) job.duration_note = set_duration(job.scenario, duration_s);
   job.cases = sweep_cases(job.spec);
   std::ostringstream identity;
   identity.precision(17);
@@ -296,6 +296,7 @@ struct SweepResults::Impl {
         const json& v = r.at(m.key);
         if (v.is_boolean()) metrics.emplace_back(m.key, v.get<bool>());
         else if (v.is_string()) metrics.emplace_back(m.key, v.get<std::string>());
+        else if (v.is_array()) metrics.emplace_back(m.key, v.get<std::vector<std::string>>());
         else if (v.is_object()) {
           std::map<std::string, double> group;
           for (const auto& [k, x] : v.items()) group[k] = number(x);

@@ -13,9 +13,10 @@
 
 namespace reldyn::experiment {
 
-/// A number, a flag, a name, or a group of named numbers (the plant's scales, a sequenced run's
-/// perception): a JSON object, a Python dict.
-using MetricValue = std::variant<double, bool, std::string, std::map<std::string, double>>;
+/// A number (NaN: no value, JSON null, Python None), a flag, a name, a group of named numbers (the
+/// plant's scales, a sequenced run's perception: a JSON object, a Python dict), or a list of lines
+/// (the targets missed).
+using MetricValue = std::variant<double, bool, std::string, std::map<std::string, double>, std::vector<std::string>>;
 
 /// One metric: its key, its value for a run, and (for the printed summary) a column.
 struct Metric {
@@ -32,10 +33,16 @@ const std::vector<Metric>& run_metric_table();
 /// One run's metrics as (key, value) pairs.
 std::vector<std::pair<std::string, MetricValue>> run_metrics(const Scenario& scenario, const RunResult& result);
 
-/// The printed summary: a header line and one line per run (name first, divergence last).
+/// The printed summary: a header line and one line per run (name first, then the columns, the
+/// verdict on the targets, and why: divergence, instability, the targets missed). A number
+/// without a value prints as "-".
 std::string summary_header(int name_width);
 std::string summary_row(const Scenario& scenario, const RunResult& result, int name_width);
 /// The same row from a run's metrics as run_metrics() lists them (e.g. read back from a record).
 std::string summary_row(const std::vector<std::pair<std::string, MetricValue>>& metrics, int name_width);
+/// What the columns and the verdicts mean (lines to print under the table).
+std::string summary_legend();
+/// "N runs: A meet their targets, B miss them as expected (expected: fail), C miss them ...".
+std::string summary_totals(const Scenario& scenario, const std::vector<RunResult>& results);
 
 }  // namespace reldyn::experiment

@@ -19,7 +19,7 @@ struct SequenceResult {
   double grip_error = kNone, clean_error = kNone;  ///< each confirmed spot's distance from its marker (m)
   double grip_offset = kNone;          ///< the gripper's TCP from the chain's axis under the gripping spot, when attached (m)
   double approach_s = kNone;           ///< from the start to steady contact (the wiping's start)
-  double contact_onset_peak = kNone;   ///< largest contact force in the first second of contact (N), every plant step
+  double contact_onset_peak = kNone;   ///< largest contact force from the first touch until steady contact (N), every plant step
   double contact_detection_delay_s = kNone;  ///< from the sponge's first touch to the controller's detection
   double chain_moved_before_grip = kNone;    ///< largest displacement of the chain from its rest pose before the grip (m)
   double early_contact = kNone;        ///< largest sponge contact force before its guarded move (N; 0: it touched nothing)
@@ -39,6 +39,8 @@ struct RunResult {
   int command_latency_cycles = 0;                     ///< 0 on the ideal plant
   double model_drive_inertia = 0.0;  ///< the share of the nominal apparent armature the controller models
   DriveModel model_friction = DriveModel::none;
+  /// The statistics window's metrics (from settle_s after the task's start): NaN when the window
+  /// has no sample, and the errors NaN for a run that diverged (they would describe a run cut short).
   double force_desired = 0, force_mean = 0, force_rms_error = 0, contact_fraction = 0;
   double position_rms_error = 0, orientation_rms_error = 0, reference_travel = 0;
   double max_torque_ratio = 0, max_torque_ratio_requested = 0, saturated_fraction = 0;
@@ -54,7 +56,15 @@ struct RunResult {
   std::string closest_limit_joint;
   SequenceResult sequence;
   bool diverged = false;
+  double diverged_at_s = SequenceResult::kNone;  ///< the simulated time of the divergence, NaN if none
   std::string failure;
+  /// Contact lost after steady contact (run_statistics.hpp defines both): when the first loss
+  /// began and how long it lasted (NaN: no loss).
+  double contact_lost_at_s = SequenceResult::kNone, contact_lost_for_s = SequenceResult::kNone;
+  /// False for a run that diverged, whose torques were at a limit in more than 1 % of its control
+  /// cycles, or that lost contact after steady contact; unstable_reason says which.
+  bool stable = true;
+  std::string unstable_reason;
 };
 
 }  // namespace reldyn::experiment

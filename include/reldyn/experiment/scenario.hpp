@@ -25,11 +25,13 @@
 ///            delay_cycles: 0, offset: [fx, fy, fz, tx, ty, tz]}
 ///   reference_task: {kind: door, amplitude_deg, period_s, start_s, kp: [6], kd: [6]}  # optional
 ///   configurations: {NAME: {<controller setting>: value, ..., model_drive_inertia: none | nominal | factor,
-///                           model_friction: none | nominal}}   # controller_settings.hpp
+///                           model_friction: none | nominal, expected: pass | fail}}   # controller_settings.hpp
 ///   disturbances: {NAME: {attractor: {stiffness, damping, start_s, mode, components: [{axis, amplitude, period_s}]},
 ///                         push: {link, force: [..], start_s, period_s}}}
 ///   runs: [{configuration: NAME, rate_hz: 125 | [125, 1000], disturbance: NAME | [..], jacobian: ...,
-///           drive: true | false, name: ...}]
+///           drive: true | false, name: ..., expected: pass | fail}]
+///   targets: {force_mean_error_max_N, force_rms_error_max_N, contact_fraction_min, position_rms_error_max_m,
+///             reference_travel_min_m, contact_onset_peak_max_N}   # each a number or {RATE: number}
 ///   # Experiment 1 from the stand (issue #15, reldyn/experiment/vision_task.hpp, docs/vision.md): the chain
 ///   # starts on plant.stand and the task sequence runs; disturbances then start with the wiping.
 ///   seed: 1
@@ -51,6 +53,8 @@
 #pragma once
 
 #include <array>
+#include <cmath>
+#include <limits>
 #include <map>
 #include <optional>
 #include <string>
@@ -89,6 +93,7 @@ struct ConfigurationSpec {
   double drive_inertia = 0.0;
   /// model_friction: nominal compensates the setup's viscous and Coulomb friction.
   DriveModel friction = DriveModel::none;
+  bool expected_fail = false;  ///< `expected: fail`: its runs are expected to miss the targets
 };
 
 /// How the operator moves the reference arm.
@@ -138,6 +143,28 @@ struct RunSpec {
   std::optional<RelativeJacobian> jacobian;  ///< overrides the configuration's
   double rate_hz = 125.0;
   std::optional<bool> plant_drive;           ///< overrides plant.drive (false: the ideal plant)
+  std::optional<bool> expected_fail;         ///< `expected: fail | pass`, overrides the configuration's
+};
+
+/// A target's limit: one for every control rate, or one per rate (NaN, empty: no such target).
+struct RateLimit {
+  double all = std::numeric_limits<double>::quiet_NaN();
+  std::map<double, double> by_rate;
+  bool given() const { return !std::isnan(all) || !by_rate.empty(); }
+  /// The limit at this rate; NaN if the target is not given (the loader checks that a given
+  /// target has a limit at every run's rate).
+  double at(double rate_hz) const;
+};
+
+/// What every run of the scenario must meet (`targets:`, docs/scenario-files.md; checked by
+/// missed_targets(), reldyn/experiment/run_targets.hpp). A target not given is not checked.
+struct RunTargets {
+  RateLimit force_mean_error_max_N;    ///< |mean force − f_d| along the force axis
+  RateLimit force_rms_error_max_N;
+  RateLimit contact_fraction_min;
+  RateLimit position_rms_error_max_m;
+  RateLimit reference_travel_min_m;    ///< only for runs with a disturbance (not `none`)
+  RateLimit contact_onset_peak_max_N;  ///< only for task sequences
 };
 
 struct Scenario {
@@ -158,6 +185,7 @@ struct Scenario {
   std::map<std::string, ConfigurationSpec> configurations;
   std::map<std::string, DisturbanceSpec> disturbances;  ///< always has "none"
   std::vector<RunSpec> runs;
+  RunTargets targets;
   VisionTaskSpec vision;  ///< Experiment 1 from the stand (off unless the scenario has `sequence`)
 };
 
@@ -167,8 +195,14 @@ Scenario load_scenario(const std::string& path);
 /// The run of that name; throws reldyn::Error naming the scenario.
 const RunSpec& find_run(const Scenario& scenario, const std::string& name);
 
-/// Sets the duration (and the settling time, if it no longer fits) of every run.
-void set_duration(Scenario& scenario, double duration_s);
+/// Throws reldyn::Error ("FILE: 'targets.KEY' has no limit for R Hz (WHAT)") unless every given
+/// target has a limit at this control rate.
+void check_target_rates(const Scenario& scenario, double rate_hz, const std::string& what);
+
+/// Sets the duration of every run. When the settling time no longer fits (settle_s >= the
+/// duration) it becomes half the duration, and the returned text says so (for a warning); else
+/// the text is empty.
+std::string set_duration(Scenario& scenario, double duration_s);
 
 }  // namespace reldyn::experiment
 

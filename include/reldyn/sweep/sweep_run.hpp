@@ -28,6 +28,8 @@ struct SweepJob {
   /// Of the sweep file's text, the scenario file's text and the duration and settling time run:
   /// a results folder holds the records of one hash.
   std::string hash;
+  /// Set when --duration left no room for the settling time (experiment::set_duration's note).
+  std::string duration_note;
 };
 
 /// load_sweep, sweep_scenario and sweep_cases; duration_s > 0 overrides every case's duration
