@@ -12,6 +12,8 @@
 #include "reldyn/sim/runner.hpp"
 #include "reldyn/plant/plant.hpp"
 #include "reldyn/experiment/run_log.hpp"
+#include "reldyn/experiment/run_statistics.hpp"
+#include "reldyn/experiment/run_targets.hpp"
 #include "test_support.hpp"
 
 namespace reldyn {
@@ -155,6 +157,119 @@ TEST(Runner, ChainCleaningWithAUr5HoldsTheForce) {
   EXPECT_LT(r.force_rms_error, 1.0);
   EXPECT_GE(r.contact_fraction, 0.99);
   EXPECT_LT(r.position_rms_error, 0.005);
+}
+
+// The stability rules of run_statistics.hpp on made-up ticks at 125 Hz: a break of contact is a
+// loss only after 0.5 s of steady contact and only from 20 ms (3 cycles) on; torques clamped in
+// more than 1 % of the cycles make a run unstable; a run that diverged has no errors (NaN).
+class RunStatisticsRules : public ::testing::Test {
+ protected:
+  RunStatisticsRules()
+      : scenario(experiment::load_scenario(source_path("scenarios/chain_cleaning.yaml"))),
+        arms(make_dual_arm(load_dual_arm_setup(reference_setup()))),
+        model(arms.model(), HybridControllerConfig{}),
+        data(model),
+        tick(7, 7) {
+    scenario.settle_s = 1.0;
+    data.tau_requested = VectorX::Zero(14);
+    tick.q_true = VectorX::Zero(14);
+    tick.p_rel.setZero();
+    tick.p_rel_d.setZero();
+    tick.rot_err.setZero();
+    tick.f_rel.setZero();
+  }
+  // Ticks from t0 to t1 (exclusive) at 125 Hz, in contact or not, clamped or not.
+  void ticks(experiment::RunStatistics& statistics, double t0, double t1, bool contact, bool saturated = false) {
+    for (long k = std::lround(t0 * 125); k < std::lround(t1 * 125); ++k) {
+      tick.t = k / 125.0;
+      tick.contact = contact;
+      tick.f_contact_axis = contact ? 10.0 : 0.0;
+      data.saturated = saturated;
+      statistics.add(tick, data, VectorX::Constant(14, 100.0));
+    }
+  }
+  experiment::RunResult finish(const experiment::RunStatistics& statistics, bool diverged = false) {
+    experiment::RunResult r;
+    r.spec = scenario.runs.front();
+    r.diverged = diverged;
+    r.diverged_at_s = diverged ? 2.0 : NAN;
+    statistics.finish(r);
+    return r;
+  }
+  experiment::RunStatistics statistics() {
+    return experiment::RunStatistics(scenario, 1, joint_limits(arms), joint_names(arms, true), Vector3::Zero());
+  }
+  experiment::Scenario scenario;
+  DualArm arms;
+  HybridControllerModel model;
+  HybridControllerData data;
+  experiment::Tick tick;
+};
+
+TEST_F(RunStatisticsRules, ContactLostAfterSteadyContact) {
+  auto s = statistics();
+  ticks(s, 0.0, 0.2, false);   // before the first touch: not a loss
+  ticks(s, 0.2, 0.6, true);    // 0.4 s of contact: not steady yet
+  ticks(s, 0.6, 0.68, false);  // 80 ms off: not a loss (contact was not steady)
+  ticks(s, 0.68, 1.5, true);   // steady from 1.18 s
+  ticks(s, 1.5, 1.516, false); // 2 cycles (16 ms): only a break
+  ticks(s, 1.516, 2.0, true);
+  experiment::RunResult r = finish(s);
+  EXPECT_TRUE(r.stable) << r.unstable_reason;
+  EXPECT_TRUE(std::isnan(r.contact_lost_at_s));
+  const std::vector<std::string> below = experiment::missed_targets(scenario, r);  // the break lowers the contact
+  ASSERT_EQ(below.size(), 1u);
+  EXPECT_EQ(below.front(), "contact 98.4 % < 99.0 %");
+
+  auto lost = statistics();
+  ticks(lost, 0.0, 1.0, true);
+  ticks(lost, 1.0, 1.024, false);  // 3 cycles (24 ms): a loss
+  ticks(lost, 1.024, 2.0, true);
+  r = finish(lost);
+  EXPECT_FALSE(r.stable);
+  EXPECT_NEAR(r.contact_lost_at_s, 1.0, 1e-9);
+  EXPECT_NEAR(r.contact_lost_for_s, 0.024, 1e-9);
+  EXPECT_NE(r.unstable_reason.find("contact lost at 1.000 s for 0.024 s after steady contact"), std::string::npos)
+      << r.unstable_reason;
+  const std::vector<std::string> missed = experiment::missed_targets(scenario, r);
+  ASSERT_FALSE(missed.empty());
+  EXPECT_EQ(missed.front().rfind("unstable: contact lost", 0), 0u) << missed.front();
+}
+
+TEST_F(RunStatisticsRules, TorquesAtTheLimitInMoreThanOnePercentOfTheCycles) {
+  auto once = statistics();
+  ticks(once, 0.0, 1.0, true);
+  ticks(once, 1.0, 1.008, true, true);  // 1 of 250 cycles: 0.4 %
+  ticks(once, 1.008, 2.0, true);
+  EXPECT_TRUE(finish(once).stable);
+  auto often = statistics();
+  ticks(often, 0.0, 1.0, true);
+  ticks(often, 1.0, 1.024, true, true);  // 3 of 250 cycles: 1.2 %
+  ticks(often, 1.024, 2.0, true);
+  const experiment::RunResult r = finish(often);
+  EXPECT_FALSE(r.stable);
+  EXPECT_NE(r.unstable_reason.find("torques at a limit in 1.2 % of the control cycles"), std::string::npos)
+      << r.unstable_reason;
+}
+
+TEST_F(RunStatisticsRules, ADivergedRunHasNoErrors) {
+  auto s = statistics();
+  ticks(s, 0.0, 2.0, true);
+  const experiment::RunResult r = finish(s, true);
+  for (double v : {r.force_mean, r.force_rms_error, r.force_sensor_mean, r.position_rms_error, r.max_position_error,
+                   r.orientation_rms_error}) {
+    EXPECT_TRUE(std::isnan(v));
+  }
+  EXPECT_EQ(r.contact_fraction, 1.0);  // until the divergence
+  EXPECT_FALSE(r.stable);
+  const std::vector<std::string> missed = experiment::missed_targets(scenario, r);
+  ASSERT_EQ(missed.size(), 1u);
+  EXPECT_EQ(missed.front().rfind("diverged at 2.000 s", 0), 0u) << missed.front();
+  auto empty = statistics();  // no tick in the window (settle_s 1): no values at all
+  ticks(empty, 0.0, 0.5, true);
+  const experiment::RunResult none = finish(empty);
+  EXPECT_TRUE(std::isnan(none.contact_fraction) && std::isnan(none.force_mean));
+  EXPECT_FALSE(experiment::missed_targets(scenario, none).empty());  // the targets have no values to meet
 }
 
 }  // namespace

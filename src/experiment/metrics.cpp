@@ -205,7 +205,7 @@ std::string summary_legend() {
          "  time / wall-clock time.\n"
          "targets: the scenario's targets (its `targets:`, docs/scenario-files.md) met or MISSED; \"as expected\": the\n"
          "  run is marked `expected: fail` (the paper's configuration). UNSTABLE: torques at a limit in more than 1 %\n"
-         "  of the control cycles, or contact lost for 0.05 s after 0.5 s of steady contact (docs/control.md#metrics).";
+         "  of the control cycles, or contact lost for 20 ms after 0.5 s of steady contact (docs/control.md#metrics).";
 }
 
 std::string summary_totals(const Scenario& s, const std::vector<RunResult>& results) {

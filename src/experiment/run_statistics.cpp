@@ -35,6 +35,7 @@ void RunStatistics::add(const Tick& tick, const HybridControllerData& cd, const 
     r.min_joint_limit_margin_rad = margin;
     r.closest_limit_joint = joint_names_[static_cast<std::size_t>(closest)];
   }
+  if (tick.t >= task_start_) track_contact(tick);
   if (tick.t < task_start_ + scenario_.settle_s) return;
   const double force_desired = force_axis_ >= 0 ? scenario_.wrench(force_axis_) : 0.0;
   const double fe = tick.f_contact_axis - force_desired;
@@ -47,7 +48,6 @@ void RunStatistics::add(const Tick& tick, const HybridControllerData& cd, const 
   sum_o2_ += tick.rot_err.squaredNorm();
   n_contact_ += tick.contact;
   ++n_stats_;
-  track_contact(tick);
 }
 
 void RunStatistics::track_contact(const Tick& tick) {

@@ -65,42 +65,26 @@ def test_a_diverged_run_has_null_errors_and_says_when(tmp_path):
     assert "1 miss them as expected" in r.stdout
 
 
-def test_torques_at_the_limit_make_a_run_unstable(tmp_path):
-    """Experiment 1's 125 Hz gains on the stiffest drive train that holds them: with a torque
-    limit of 3 N·m on every joint (the URDF's are 100-300 N·m) the arms press at the limits but do
-    not diverge within the run: stable false with the share of cycles saturated."""
+def test_a_run_at_the_torque_limits_is_unstable(tmp_path):
+    """Experiment 1 at 1 kHz on a plant with 4x the rotor inertia (plant.scale.armature: 4; over
+    20 s: 14 N force RMS, 76 % contact, torques at a limit 28 % of the time, no divergence). The
+    first 1.5 s already clamp the torques in more than 1 % of the cycles: stable false, and the
+    summary says UNSTABLE and MISSED (the run is not expected to fail)."""
     out = tmp_path / "u"
-    scenario = scenario_copy(tmp_path, changes=[("    model_drive_inertia: 0.5   # half the rotors'",
-                                                 "    torque_limit_scale: 0.03\n    model_drive_inertia: 0.5   # half the rotors'")])
-    r = run("sim", scenario, "--out", out, "--run", "default_125hz_none", "--duration", "1.5", "--no-render",
+    scenario = scenario_copy(tmp_path, changes=[("  drive: true ", "  scale: {armature: 4}\n  drive: true ")])
+    r = run("sim", scenario, "--out", out, "--run", "default_1khz_1000hz_none", "--duration", "1.5", "--no-render",
             "--no-plots")
-    if r.returncode == 2 and "torque_limit_scale" in r.stderr:
-        pytest.skip("no torque_limit_scale setting")
     assert r.returncode == 0, r.stderr
-    m = metrics(out)["default_125hz_none"]
+    m = metrics(out)["default_1khz_1000hz_none"]
     assert not m["diverged"], m["failure"]
+    assert m["plant_scale"]["armature"] == 4.0
     assert m["saturated_fraction"] > 0.01
-    assert m["stable"] is False and "torques at a limit" in m["unstable_reason"]
-    assert m["targets_met"] is False and m["targets_missed"][0].startswith("unstable: ")
-    assert "UNSTABLE: torques at a limit" in r.stdout and "MISSED" in r.stdout
-
-
-def test_contact_lost_after_steady_contact_makes_a_run_unstable(tmp_path):
-    """The tool starts pressed on the chain (steady contact from the start: settle_s 0), then the
-    desired force pulls it off: contact lost for longer than 0.05 s after 0.5 s of steady contact."""
-    out = tmp_path / "c"
-    scenario = scenario_copy(tmp_path, changes=[("settle_s: 3", "settle_s: 0"),
-                                                ("trajectory: {axis: 2, kind: sin", "trajectory: {axis: 1, kind: sin")])
-    text = scenario.read_text()
-    assert "amplitude: 0.12" in text
-    scenario.write_text(text.replace("amplitude: 0.12", "amplitude: -0.05", 1).replace("omega: 1.26", "omega: 2.0", 1))
-    r = run("sim", scenario, "--out", out, "--run", "default_125hz_none", "--duration", "2", "--no-render", "--no-plots")
-    assert r.returncode == 0, r.stderr
-    m = metrics(out)["default_125hz_none"]
-    assert not m["diverged"], m["failure"]
-    assert m["contact_lost_at_s"] >= 0.5 and m["contact_lost_for_s"] >= 0.05, m
-    assert m["stable"] is False and "contact lost at" in m["unstable_reason"]
-    assert m["targets_met"] is False
+    assert m["stable"] is False and "torques at a limit in" in m["unstable_reason"], m["unstable_reason"]
+    assert m["targets_met"] is False and m["targets_missed"][0].startswith("unstable: torques at a limit")
+    assert m["expected"] == "pass"
+    row = next(line for line in r.stdout.splitlines() if line.startswith("default_1khz_1000hz_none"))
+    assert " MISSED " in row and "UNSTABLE: torques at a limit" in row, row
+    assert "1 MISS them" in r.stdout
 
 
 def test_targets_are_data_and_strict(tmp_path):
@@ -124,16 +108,17 @@ def test_a_run_that_misses_a_target_names_it(tmp_path):
     """A target the run misses is listed with its value and limit; the undisturbed run is not held
     to the travel target."""
     out = tmp_path / "t"
-    scenario = scenario_copy(tmp_path, changes=[("force_rms_error_max_N: {125: 1.5, 1000: 1.0}",
+    scenario = scenario_copy(tmp_path, changes=[("settle_s: 3", "settle_s: 1.5"),
+                                                ("force_rms_error_max_N: {125: 1.5, 1000: 1.0}",
                                                  "force_rms_error_max_N: {125: 0.01, 1000: 1.0}")])
-    r = run("sim", scenario, "--out", out, "--run", "default_125hz_none", "--duration", "1", "--no-render",
+    r = run("sim", scenario, "--out", out, "--run", "default_125hz_none", "--duration", "2", "--no-render",
             "--no-plots")
     assert r.returncode == 0, r.stderr
     m = metrics(out)["default_125hz_none"]
     assert m["stable"] and not m["diverged"]
     assert m["targets_met"] is False and len(m["targets_missed"]) == 1, m["targets_missed"]
     assert m["targets_missed"][0].startswith("force RMS error ") and m["targets_missed"][0].endswith("> 0.01 N")
-    assert "MISSED" in r.stdout and "0 miss them as expected, 1 MISS them" in r.stdout
+    assert "MISSED" in r.stdout and ", 1 MISS them" in r.stdout
 
 
 # ---- no silent data loss --------------------------------------------------------------------

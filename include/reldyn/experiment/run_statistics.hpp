@@ -12,12 +12,14 @@ namespace reldyn::experiment {
 
 /// A run is unstable (RunResult::stable false, docs/control.md "Metrics") when it diverged, when
 /// its torques were clamped at a limit in more than kMaxSaturatedFraction of its control cycles,
-/// or when it lost contact after steady contact: within the statistics window, after the tool
-/// was in contact in every control cycle for kSteadyContactS, it was out of contact in every
-/// control cycle for kContactLossS or longer (shorter breaks only lower contact_fraction).
+/// or when it lost contact after steady contact: from the task's start on, after the tool was in
+/// contact in every control cycle for kSteadyContactS, it was out of contact in every control
+/// cycle for kContactLossS or longer (at 125 Hz: 3 cycles; shorter breaks only lower
+/// contact_fraction). The first contact of a run that starts touching (the force ramp, the F/T
+/// bias) is not steady yet.
 inline constexpr double kMaxSaturatedFraction = 0.01;
 inline constexpr double kSteadyContactS = 0.5;
-inline constexpr double kContactLossS = 0.05;
+inline constexpr double kContactLossS = 0.02;
 
 class RunStatistics {
  public:
@@ -43,7 +45,7 @@ class RunStatistics {
   double sum_f_ = 0, sum_f2_ = 0, sum_fs_ = 0, sum_p2_ = 0, sum_o2_ = 0;
   long n_stats_ = 0, n_contact_ = 0, n_ticks_ = 0, n_saturated_ = 0, n_regularised_ = 0, n_at_limit_ = 0;
   RunResult partial_;  // the running maxima
-  // Contact loss after steady contact (statistics window, control cycles).
+  // Contact loss after steady contact (from the task's start, control cycles).
   double previous_t_ = NAN, contact_since_ = NAN, gap_since_ = NAN;
   bool steady_ = false;
 };
