@@ -11,8 +11,9 @@ Reads DIR/sweep.json and writes
   DIR/plots/heatmap_<metric>__<axis>__<axis>.png
                   for every pair of grid axes with more than one value, the metric over that pair,
                   aggregated over the other axes: worst case (left) and mean (right) on one colour
-                  scale; for `diverged`, the share of diverged cases. Failed cases (no metrics) are
-                  left out and counted in the cell.
+                  scale; for `diverged`, the share of diverged cases. Failed cases (no metrics) and
+                  cases without a value (null: a diverged case's errors) are left out and counted
+                  in the cell.
 --metric: any numeric or boolean key of the cases (default: contact_fraction, force_rms_error_N,
 diverged).
 """
@@ -95,15 +96,17 @@ def summary_plot(sweep, out):
 
 
 def cell_stats(cases, key, a, b, va, vb, worse):
-    """Worst and mean of `key` over the cases with a = va and b = vb, and how many failed."""
+    """Worst and mean of `key` over the cases with a = va and b = vb, how many failed, and how
+    many have no value for it (null: e.g. the errors of a case that diverged)."""
     cell = [c for c in cases if c[a] == va and c[b] == vb]
     values = np.array([value(c, key) for c in cell if not c["failed"]])
+    missing = int(np.count_nonzero(~np.isfinite(values)))
     values = values[np.isfinite(values)]
     failed = sum(c["failed"] for c in cell)
     if values.size == 0:
-        return np.nan, np.nan, failed
+        return np.nan, np.nan, failed, missing
     worst = values.min() if worse == "min" else values.max()
-    return worst, values.mean(), failed
+    return worst, values.mean(), failed, missing
 
 
 def heatmap(sweep, key, a, b, out):
@@ -112,8 +115,9 @@ def heatmap(sweep, key, a, b, out):
     va, vb = grid[a]["values"], grid[b]["values"]
     worst, mean = np.full((len(vb), len(va)), np.nan), np.full((len(vb), len(va)), np.nan)
     failed = np.zeros((len(vb), len(va)), dtype=int)
+    missing = np.zeros((len(vb), len(va)), dtype=int)
     for (i, y), (j, x) in itertools.product(enumerate(vb), enumerate(va)):
-        worst[i, j], mean[i, j], failed[i, j] = cell_stats(cases, key, a, b, x, y, worse)
+        worst[i, j], mean[i, j], failed[i, j], missing[i, j] = cell_stats(cases, key, a, b, x, y, worse)
     others = [g["key"] for g in sweep["grid"] if len(g["values"]) > 1 and g["key"] not in (a, b)]
     if others:
         title = "%s: %s, aggregated over %s" % (sweep["sweep"], label, ", ".join(grid[k]["label"].split(" (")[0] for k in others))
@@ -138,6 +142,8 @@ def heatmap(sweep, key, a, b, out):
             text = ("%.3g" % v) if np.isfinite(v) else "—"
             if failed[i, j]:
                 text += "\n%d failed" % failed[i, j]
+            if missing[i, j]:
+                text += "\n%d no value" % missing[i, j]
             shade = (v - vmin) / (vmax - vmin) if np.isfinite(v) else (1.0 if worse == "min" else 0.0)
             light = shade > 0.5 if worse == "min" else shade < 0.5  # viridis is light at its top
             ax.text(j, i, text, ha="center", va="center", fontsize=8, color="black" if light else "white")
