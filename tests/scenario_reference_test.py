@@ -184,6 +184,11 @@ def is_pose(node):
     return set(node) == {"position", "axes"} or set(node) == {"x", "y"}
 
 
+def is_per_rate(node):
+    """A value given per control rate ({125: 1.5, 1000: 1.0}, `targets`): its keys are rates, not key names."""
+    return bool(node) and all(isinstance(k, (int, float)) and not isinstance(k, bool) for k in node)
+
+
 def key_paths(data, named):
     """Every key path of a file: NAME (or RATE) for the user's names, [] for list items; poses
     and axes are values."""
@@ -191,7 +196,7 @@ def key_paths(data, named):
 
     def walk(node, path):
         if isinstance(node, dict):
-            if is_pose(node):
+            if is_pose(node) or is_per_rate(node):
                 return
             for key, value in node.items():
                 p = "%s.%s" % (path, key) if path else str(key)

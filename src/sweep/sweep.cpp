@@ -237,12 +237,12 @@ Scenario sweep_scenario(const SweepSpec& sw) {
     }
   }
   for (double rate : sw.grid[key_index("rate_hz")]) {
-    check_target_rates(base, rate, "sweep " + sw.path + ", grid.rate_hz");
     const double ratio = 1.0 / (rate * base.plant.timestep);
     if (std::abs(ratio - std::round(ratio)) > 1e-9 || std::round(ratio) < 1) {
       throw Error(sw.path + ": 'grid.rate_hz' " + number_text(rate) + " Hz does not divide the plant rate " +
                   number_text(1.0 / base.plant.timestep) + " Hz");
     }
+    check_target_rates(base, rate, "sweep " + sw.path + ", grid.rate_hz");
   }
   return base;
 }

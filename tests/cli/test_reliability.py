@@ -213,7 +213,7 @@ def test_disk_full_keeps_earlier_results(tmp_path):
         signal.signal(signal.SIGXFSZ, signal.SIG_IGN)  # writes then fail with EFBIG instead of killing
         resource.setrlimit(resource.RLIMIT_FSIZE, (150000, 150000))
 
-    longer = [a if a != "0.3" else "3" for a in SHORT]  # a log beyond the limit, the model files within it
+    longer = [a if a != "0.3" else "3.5" for a in SHORT]  # a log beyond the limit, the model files within it
     r = subprocess.run([CLI, "sim", "scenarios/chain_cleaning.yaml", "--out", str(out), *longer], cwd=ROOT,
                        capture_output=True, text=True, timeout=120, preexec_fn=limit)
     expect_error(r, "cannot write", "log_default_125hz_none.csv")
