@@ -106,6 +106,11 @@ target_include_directories(test_robot_loop PRIVATE ${PROJECT_SOURCE_DIR}/src/rob
 add_test(NAME robot_links COMMAND /usr/bin/python3 -m pytest -q ${CMAKE_CURRENT_SOURCE_DIR}/robot/test_robot_links.py
   WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
 set_tests_properties(robot_links PROPERTIES ENVIRONMENT "RELDYN_ROBOT_CLI=$<TARGET_FILE:reldyn_robot_cli>")
+# Both robot commands with nothing answering: a wait bounded by the duration, exit 4, null task metrics.
+add_test(NAME robot_cli COMMAND /usr/bin/python3 -m pytest -q ${CMAKE_CURRENT_SOURCE_DIR}/robot/test_robot_cli.py
+  WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
+set_tests_properties(robot_cli PROPERTIES
+  ENVIRONMENT "RELDYN_CLI=$<TARGET_FILE:reldyn_cli>;RELDYN_ROBOT_CLI=$<TARGET_FILE:reldyn_robot_cli>" TIMEOUT 300)
 # `reldyn robot` against `reldyn emulate` on 127.0.0.1, end to end (about a minute; timing-sensitive,
 # so alone: RUN_SERIAL). RELDYN_E2E_S=20 runs the issue's full 20 s comparison.
 add_test(NAME robot_emulated COMMAND /usr/bin/python3 -m pytest -q ${CMAKE_CURRENT_SOURCE_DIR}/robot/test_emulated_robot.py

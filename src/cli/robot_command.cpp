@@ -1,7 +1,8 @@
 // `reldyn robot CONFIG.yaml [--duration S] [--stats FILE] [--dry-run]`: the hybrid controller of
 // a scenario configuration on two LWR 4+ through FRI and the F/T sensor over RDT (docs/robot.md).
-// Exit status: 0 when the duration ended the run, 3 after a safety stop, 128 + the signal's
-// number after Ctrl-C (SIGINT) or SIGTERM, 2 for bad input.
+// Exit status: 0 when the duration ended the run, 3 after a safety stop, 4 when an arm or the F/T
+// sensor never answered (nothing was commanded; the wait is start_timeout_s, or the duration when
+// shorter), 128 + the signal's number after Ctrl-C (SIGINT) or SIGTERM, 2 for bad input.
 #include <cstdio>
 #include <iostream>
 
@@ -16,6 +17,7 @@ namespace {
 using namespace reldyn::robot;
 
 constexpr int kSafetyStop = 3;
+constexpr int kNoAnswer = 4;
 
 struct RobotOptions {
   std::string config, stats;
@@ -24,6 +26,20 @@ struct RobotOptions {
 };
 
 double ms(std::int64_t ns) { return 1e-6 * static_cast<double>(ns); }
+
+// A run that stopped before settle_s of commanding has no task metrics: null, never 0.
+nlohmann::json task_value(const TaskStatistics& t, double value) {
+  return t.samples > 0 ? nlohmann::json(value) : nlohmann::json(nullptr);
+}
+
+std::string task_text(const TaskStatistics& t, double value, const char* format) {
+  if (t.samples == 0) return "null";
+  char text[32];
+  std::snprintf(text, sizeof text, format, value);
+  return text;
+}
+
+std::string link_name(const std::string& key) { return key == "ft" ? "the F/T sensor" : "arm " + key; }
 
 // The statistics as issue #13 lists them, and the rest under "details".
 nlohmann::json stats_json(const RobotRunStatistics& s) {
@@ -40,16 +56,20 @@ nlohmann::json stats_json(const RobotRunStatistics& s) {
                   {"lost", arm.sequence.lost}};
     endpoints[name] = endpoint_json(arm.endpoint);
     sequence[name] = {{"measurements", arm.sequence.measurements}, {"duplicates", arm.sequence.duplicates},
-                      {"stale", arm.sequence.stale}, {"answers", arm.sequence.answers}};
+                      {"stale", arm.sequence.stale}, {"jumps", arm.sequence.jumps},
+                      {"largest_step", arm.sequence.largest_step}, {"answers", arm.sequence.answers}};
   }
   endpoints["ft"] = endpoint_json(s.ft_endpoint);
   return {{"arms", arms},
           {"skew_ms", {{"p50", ms(s.skew.p50)}, {"max", ms(s.skew.max)}}},
           {"ft", {{"samples", s.ft_samples}, {"max_age_ms", 1e3 * s.ft_max_age_s}}},
-          {"task", {{"force_mean_N", s.task.force_mean_N}, {"force_rms_error_N", s.task.force_rms_error_N},
-                    {"position_rms_error_m", s.task.position_rms_error_m}}},
+          {"task", {{"force_mean_N", task_value(s.task, s.task.force_mean_N)},
+                    {"force_rms_error_N", task_value(s.task, s.task.force_rms_error_N)},
+                    {"position_rms_error_m", task_value(s.task, s.task.position_rms_error_m)}}},
           {"stopped_by", s.stopped_by.empty() ? nlohmann::json(nullptr) : nlohmann::json(s.stopped_by)},
+          {"never_answered", s.never_answered},
           {"details", {{"commanded_s", s.commanded_s}, {"task_samples", s.task.samples}, {"fault", s.fault},
+                       {"no_answer", s.no_answer},
                        {"signal", s.signal}, {"log_rows", s.log_rows}, {"log_overflows", s.log_overflows},
                        {"sequence", sequence}, {"endpoints", endpoints}}}};
 }
@@ -68,12 +88,28 @@ void run_robot_command(const RobotOptions& o) {
     s = run_robot(config, ro);
   }
   if (!o.stats.empty()) write_file(o.stats, stats_json(s).dump(2) + "\n");
-  std::printf("A: %llu cycles, B: %llu cycles, commanded %.2f s; force %.3f N, force RMS error %.3f N, position RMS error %.2f mm\n",
+  const TaskStatistics& t = s.task;
+  std::printf("A: %llu cycles, B: %llu cycles, commanded %.2f s; force %s, force RMS error %s, position RMS error %s%s\n",
               static_cast<unsigned long long>(s.arms[0].cycles), static_cast<unsigned long long>(s.arms[1].cycles),
-              s.commanded_s, s.task.force_mean_N, s.task.force_rms_error_N, 1e3 * s.task.position_rms_error_m);
+              s.commanded_s, task_text(t, t.force_mean_N, "%.3f N").c_str(), task_text(t, t.force_rms_error_N, "%.3f N").c_str(),
+              task_text(t, 1e3 * t.position_rms_error_m, "%.2f mm").c_str(),
+              t.samples == 0 ? " (no task samples: stopped before settle_s of commanding)" : "");
+  for (std::size_t a = 0; a < kArmCount; ++a) {
+    const FriSequenceCounters& q = s.arms[a].sequence;
+    if (q.jumps == 0) continue;
+    std::cerr << "reldyn robot: warning: arm " << (a == 0 ? "A" : "B") << ": the KRC's sequence counter jumped ahead "
+              << q.jumps << (q.jumps == 1 ? " time" : " times") << " by more than " << kSequenceJumpSteps << " (largest step "
+              << q.largest_step << "; " << q.lost << " measurements lost in all)\n";
+  }
+  if (!s.never_answered.empty() && !s.no_answer) {
+    std::string names;
+    for (std::size_t i = 0; i < s.never_answered.size(); ++i) names += (i ? ", " : "") + link_name(s.never_answered[i]);
+    std::cerr << "reldyn robot: never answered: " << names << "\n";
+  }
   if (s.log_failed) std::cerr << "reldyn robot: warning: writing the log '" << config.log_path << "' failed\n";
   if (s.stopped_by.empty()) return;
-  throw CommandExit{s.signal ? 128 + s.signal : kSafetyStop, "stopped: " + s.stopped_by};
+  const int status = s.signal ? 128 + s.signal : s.no_answer ? kNoAnswer : kSafetyStop;
+  throw CommandExit{status, "stopped: " + s.stopped_by};
 }
 
 }  // namespace

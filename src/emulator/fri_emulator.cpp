@@ -140,11 +140,11 @@ class Emulator {
   void flush_delayed(EmulatedArm& a, std::int64_t now);
   std::int64_t next_due(std::int64_t deadline) const;
   void plant_step(long k, std::int64_t lag_ns);
-  void cycle(EmulatedArm& a, std::int64_t lag_ns);
+  void cycle(EmulatedArm& a, double krc_time_s, std::int64_t lag_ns);
   void track_state(EmulatedArm& a, const KrcCycle& before, const KrcCycle& after);
   void start_hold(EmulatedArm& a);
   void hold(EmulatedArm& a);
-  void send_measurement(EmulatedArm& a, const KrcCycle& c);
+  void send_measurement(EmulatedArm& a, const KrcCycle& c, double krc_time_s);
   void stream_ft();
 
   DualArmSetup setup_;
@@ -334,7 +334,7 @@ void Emulator::hold(EmulatedArm& a) {
   for (int i = 0; i < kFriJoints; ++i) a.applied[static_cast<std::size_t>(i)] = tau(i);
 }
 
-void Emulator::send_measurement(EmulatedArm& a, const KrcCycle& c) {
+void Emulator::send_measurement(EmulatedArm& a, const KrcCycle& c, double krc_time_s) {
   plant_.joint_state(q_, dq_);
   plant_.joint_torques(tau_);
   const Joint7 q = q_.segment<kFriJoints>(a.first);
@@ -343,7 +343,7 @@ void Emulator::send_measurement(EmulatedArm& a, const KrcCycle& c) {
   if (a.arm == Arm::A && scenario_.plant.chain.enabled) attach_tip_load(scenario_.plant.chain.load(), a.model->gravity(), dq, a.terms);
   FriMeasurement m;
   m.header = c.header;
-  m.interface = a.krc.interface_state(wall_s(monotonic_ns()));
+  m.interface = a.krc.interface_state(krc_time_s);
   m.robot.power = c.drives_on ? 0x7f : 0;
   m.robot.control = FriControl::joint_impedance;
   m.robot.temperature.fill(kTemperature);
@@ -383,10 +383,13 @@ void Emulator::track_state(EmulatedArm& a, const KrcCycle& before, const KrcCycl
 }
 
 // One FRI cycle of an arm: the KRC's state moves, the newest applied command acts from now on
-// (or the arm is held), and the measurement goes out.
-void Emulator::cycle(EmulatedArm& a, std::int64_t lag_ns) {
-  if (a.stop_requested && a.krc.cycle().state == FriState::command) a.krc.stop_commanding();  // KRL: friStop
-  const KrcCycle before = a.krc.cycle();
+// (or the arm is held), and the measurement goes out, stamped with the KRC's clock at this cycle
+// (`krc_time_s`): a KRC samples on its own clock, so after a lag of the emulator the catch-up
+// burst still reads one cycle apart. The answers are rated against the wall-clock send time,
+// since that is when the PC could first see the measurement.
+void Emulator::cycle(EmulatedArm& a, double krc_time_s, std::int64_t lag_ns) {
+  const KrcCycle before = a.krc.cycle();  // before friStop, so that leaving command mode is seen
+  if (a.stop_requested && before.state == FriState::command) a.krc.stop_commanding();  // KRL: friStop
   const KrcCycle& c = a.krc.begin_cycle(wall_s(monotonic_ns()));
   track_state(a, before, c);
   if (c.state == FriState::command && c.drives_on) {
@@ -398,7 +401,7 @@ void Emulator::cycle(EmulatedArm& a, std::int64_t lag_ns) {
   } else if (!a.holding) {
     start_hold(a);
   }
-  send_measurement(a, c);
+  send_measurement(a, c, krc_time_s);
   if (ring_) {
     EmulatorLogRecord r;
     r.t = plant_.time();
@@ -436,8 +439,9 @@ void Emulator::plant_step(long k, std::int64_t lag_ns) {
   const double t = k * plant_.timestep();
   for (auto& a : arms_) {
     const double drift = 1.0 + 1e-6 * a->faults.clock_drift_ppm;
+    // Cycle n is at offset + n·cycle on the KRC's clock, which runs `drift` times the emulator's.
     while (t + 0.5 * plant_.timestep() >= (a->faults.cycle_offset_s + a->next_cycle * cycle_s_) / drift) {
-      cycle(*a, lag_ns);
+      cycle(*a, a->faults.cycle_offset_s + a->next_cycle * cycle_s_, lag_ns);
       ++a->next_cycle;
     }
   }

@@ -111,9 +111,9 @@ void KrcStateMachine::stop_commanding() {
   config_.auto_command = false;
 }
 
-FriInterfaceState KrcStateMachine::interface_state(double time_s) const {
+FriInterfaceState KrcStateMachine::interface_state(double krc_time_s) const {
   FriInterfaceState s;
-  s.timestamp_s = static_cast<float>(time_s);
+  s.timestamp_s = static_cast<float>(krc_time_s);
   s.state = cycle_.state;
   s.quality = cycle_.quality;
   s.measurement_period_s = static_cast<float>(config_.cycle_s);

@@ -12,6 +12,12 @@ SequenceStep classify(std::uint16_t step) {
 
 }  // namespace
 
+const char* describe_rejection(SequenceStep step) {
+  if (step == SequenceStep::stale) return "sequence counter ran backwards";
+  if (step == SequenceStep::duplicate) return "sequence counter repeated";
+  return nullptr;
+}
+
 SequenceStep FriSequenceTracker::on_measurement(const FriHeader& header) {
   const SequenceStep step = have_measurement_
                                 ? classify(static_cast<std::uint16_t>(header.send_sequence - last_measurement_))
@@ -19,8 +25,12 @@ SequenceStep FriSequenceTracker::on_measurement(const FriHeader& header) {
   if (step == SequenceStep::duplicate) ++counters_.duplicates;
   if (step == SequenceStep::stale) ++counters_.stale;
   if (!is_new(step)) return step;
-  if (step == SequenceStep::gap)
-    counters_.lost += static_cast<std::uint16_t>(header.send_sequence - last_measurement_) - 1u;
+  if (step == SequenceStep::gap || step == SequenceStep::next) {
+    const auto steps = static_cast<std::uint16_t>(header.send_sequence - last_measurement_);
+    counters_.lost += steps - 1u;
+    if (steps > kSequenceJumpSteps) ++counters_.jumps;
+    if (steps > counters_.largest_step) counters_.largest_step = steps;
+  }
   if (answer_pending_ && header.reflected_sequence != last_answer_) ++counters_.late_answers;
   answer_pending_ = false;
   have_measurement_ = true;

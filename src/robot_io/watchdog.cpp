@@ -65,10 +65,22 @@ const char* Watchdog::say(const char* format, ...) {
 const char* Watchdog::arm_problem(int arm, const ArmReading& r) {
   const char* name = kArmNames[arm];
   const ArmLimits& limits = config_.arms[static_cast<std::size_t>(arm)];
-  if (r.measurement_age_cycles < 0) return say("arm %s: no measurement yet", name);
-  if (r.measurement_age_cycles > config_.max_measurement_age_cycles)
+  const bool rejecting = r.rejected > 0 && r.rejection;
+  const auto rejected = static_cast<unsigned long long>(r.rejected);
+  if (r.measurement_age_cycles < 0) {
+    if (rejecting)
+      return say("arm %s: no valid measurement yet: %llu datagram%s rejected, the last: %s", name, rejected,
+                 rejected == 1 ? "" : "s", r.rejection);
+    return say("arm %s: no measurement yet", name);
+  }
+  if (r.measurement_age_cycles > config_.max_measurement_age_cycles) {
+    if (rejecting)
+      return say("arm %s: no valid measurement for %d cycles (limit %d): %llu datagram%s rejected since, the last: %s",
+                 name, r.measurement_age_cycles, config_.max_measurement_age_cycles, rejected, rejected == 1 ? "" : "s",
+                 r.rejection);
     return say("arm %s: no measurement for %d cycles (limit %d)", name, r.measurement_age_cycles,
                config_.max_measurement_age_cycles);
+  }
   if (r.fri_state != FriState::command) return say("arm %s: KRC not in command mode (FRI state %s)", name, to_string(r.fri_state));
   if (r.quality < config_.min_quality)
     return say("arm %s: FRI quality %s, below %s", name, to_string(r.quality), to_string(config_.min_quality));
@@ -92,8 +104,17 @@ const char* Watchdog::arm_problem(int arm, const ArmReading& r) {
 }
 
 const char* Watchdog::ft_problem(const FtSensorState& r) {
-  if (!(r.age_s <= config_.max_ft_age_s))
+  if (!(r.age_s <= config_.max_ft_age_s)) {
+    const auto rejected = static_cast<unsigned long long>(r.rejected);
+    if (std::isinf(r.age_s) && r.rejected > 0 && r.rejection)
+      return say("F/T: no valid sample yet: %llu datagram%s rejected, the last: %s", rejected, rejected == 1 ? "" : "s",
+                 r.rejection);
+    if (std::isinf(r.age_s)) return say("F/T: no sample yet");
+    if (r.rejected > 0 && r.rejection)
+      return say("F/T: newest valid sample %.4g ms old (limit %.4g ms): %llu datagram%s rejected since, the last: %s",
+                 1e3 * r.age_s, 1e3 * config_.max_ft_age_s, rejected, rejected == 1 ? "" : "s", r.rejection);
     return say("F/T: newest sample %.4g ms old (limit %.4g ms)", 1e3 * r.age_s, 1e3 * config_.max_ft_age_s);
+  }
   if (r.status != 0) return say("F/T: sensor status 0x%08x", static_cast<unsigned>(r.status));
   for (std::size_t k = 0; k < 6; ++k) {
     if (!std::isfinite(r.wrench[k])) return say("F/T: non-finite %s", kFtAxes[k]);

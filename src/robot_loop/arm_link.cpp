@@ -26,14 +26,22 @@ ArmLink::ArmLink(const char* name, const ArmLinkConfig& config, double cycle_s, 
 
 Received ArmLink::receive() {
   Datagram datagram;
-  if (!endpoint_.receive(0, datagram)) return Received::nothing;
+  const bool got = endpoint_.receive(0, datagram);
+  rejections_.note_oversized(endpoint_);  // dropped on the way, before this datagram
+  if (!got) return Received::nothing;
   const DecodeStatus status = decode(datagram.data, datagram.size, incoming_);
   if (status != DecodeStatus::ok) {
     endpoint_.count_malformed(status);
+    rejections_.reject(describe(status));
     return Received::dropped;
   }
   const std::uint16_t steps = static_cast<std::uint16_t>(incoming_.header.send_sequence - measurement_.header.send_sequence);
-  if (!is_new(tracker_.on_measurement(incoming_.header))) return Received::dropped;
+  const SequenceStep step = tracker_.on_measurement(incoming_.header);
+  if (!is_new(step)) {
+    rejections_.reject(describe_rejection(step));
+    return Received::dropped;
+  }
+  rejections_.accept();
   measurement_ = incoming_;
   position_ = joints_from_fri(measurement_.data.measured_joint_position);
   velocity_.add(position_, have_ ? steps : 1);

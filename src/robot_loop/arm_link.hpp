@@ -16,6 +16,32 @@ namespace reldyn::robot {
 // What one read from a link's socket gave.
 enum class Received { nothing, dropped, data };
 
+// The datagrams from a link's peer rejected since its newest valid one, and why the last of them
+// was (a static phrase): what the watchdog says when a link falls silent for that reason.
+class Rejections {
+ public:
+  void reject(const char* why) {
+    ++since_valid_;
+    last_ = why;
+  }
+  void accept() { since_valid_ = 0; }
+  // The endpoint drops oversized datagrams itself: each one it counted since the last look is a rejection.
+  void note_oversized(const UdpEndpoint& endpoint) {
+    const std::uint64_t oversized = endpoint.counters().malformed[static_cast<std::size_t>(DecodeStatus::oversized)];
+    if (oversized != oversized_seen_) {
+      since_valid_ += oversized - oversized_seen_;
+      last_ = describe(DecodeStatus::oversized);
+      oversized_seen_ = oversized;
+    }
+  }
+  std::uint64_t since_valid() const { return since_valid_; }
+  const char* last() const { return since_valid_ > 0 ? last_ : nullptr; }
+
+ private:
+  std::uint64_t since_valid_ = 0, oversized_seen_ = 0;
+  const char* last_ = nullptr;
+};
+
 // FRI sends positions only. q̇ is the backward difference over the KRC's sample interval (the
 // nominal cycle times the sequence step, so a lost packet widens the interval and arrival jitter
 // does not enter), optionally smoothed by a first-order low-pass (the exponential smoothing of
@@ -39,7 +65,7 @@ class ArmLink {
   ArmLink(const char* name, const ArmLinkConfig& config, double cycle_s, double velocity_lowpass_hz);
 
   // Reads one queued datagram. A new measurement is decoded, counted and becomes the state;
-  // malformed, duplicate and stale datagrams are counted and dropped.
+  // malformed, duplicate and stale datagrams are counted, noted as rejections and dropped.
   Received receive();
   // Answers the newest measurement: additional torques with stiffness 0 (joint impedance), the
   // measured positions as the commanded ones, and $FRI_FRM_BOOL[1] = `stopped` (the PC has
@@ -58,6 +84,7 @@ class ArmLink {
   const Joint7& velocity() const { return velocity_.velocity(); }
   const FriSequenceCounters& sequence() const { return tracker_.counters(); }
   const LatencyHistogram& answer_latency() const { return answer_latency_; }
+  const Rejections& rejections() const { return rejections_; }
 
  private:
   const char* name_;
@@ -73,6 +100,7 @@ class ArmLink {
   bool have_ = false, answered_ = true;
   std::uint8_t buffer_[kFriCommandBytes];
   LatencyHistogram answer_latency_;
+  Rejections rejections_;
 };
 
 }  // namespace reldyn::robot

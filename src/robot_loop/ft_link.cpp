@@ -32,13 +32,17 @@ void FtLink::stop_streaming() { request(RdtCommand::stop_streaming); }
 
 Received FtLink::receive() {
   Datagram datagram;
-  if (!endpoint_.receive(0, datagram)) return Received::nothing;
+  const bool got = endpoint_.receive(0, datagram);
+  rejections_.note_oversized(endpoint_);
+  if (!got) return Received::nothing;
   RdtRecord record;
   const DecodeStatus status = decode(datagram.data, datagram.size, record);
   if (status != DecodeStatus::ok) {
     endpoint_.count_malformed(status);
+    rejections_.reject(describe(status));
     return Received::dropped;
   }
+  rejections_.accept();
   const Vector6 wrench = wrench_from_counts(record.counts, config_.scale);
   reading_.force = wrench.head<3>();
   reading_.torque = wrench.tail<3>();

@@ -21,7 +21,8 @@ class FtLink {
   void keep_streaming(std::int64_t now_ns);
   // Asks the sensor to stop streaming (at the end of a run).
   void stop_streaming();
-  // Reads one queued datagram; a record becomes the newest reading, anything else is counted and dropped.
+  // Reads one queued datagram; a record becomes the newest reading, anything else is counted,
+  // noted as a rejection and dropped.
   Received receive();
 
   UdpEndpoint& endpoint() { return endpoint_; }
@@ -31,6 +32,7 @@ class FtLink {
   std::uint32_t status() const { return status_; }
   std::int64_t received_ns() const { return received_ns_; }
   std::uint64_t samples() const { return samples_; }
+  const Rejections& rejections() const { return rejections_; }
 
  private:
   void request(RdtCommand command);
@@ -41,6 +43,7 @@ class FtLink {
   std::uint32_t status_ = 0;
   std::int64_t received_ns_ = 0, requested_ns_ = 0;
   std::uint64_t samples_ = 0;
+  Rejections rejections_;
 };
 
 }  // namespace reldyn::robot

@@ -87,6 +87,18 @@ void drain(Link& link) {
   }
 }
 
+// "192.168.0.10" for a filter that accepts any port, else "192.168.0.10:49938".
+std::string peer_text(const Ipv4Endpoint& peer) {
+  const std::string text = to_string(peer);
+  return peer.port == 0 ? text.substr(0, text.rfind(':')) : text;
+}
+
+// A link that has not answered yet waits at most start_timeout_s, and at most the duration when
+// one is given: silence for as long as the run would last means nothing will come.
+double answer_deadline(const RobotConfig& c, const RobotRunOptions& o) {
+  return o.duration_s > 0 ? std::min(o.duration_s, c.timing.start_timeout_s) : c.timing.start_timeout_s;
+}
+
 template <class Values>
 void copy_to(const Values& from, double* to, std::size_t n) {
   for (std::size_t i = 0; i < n; ++i) to[i] = from[static_cast<Eigen::Index>(i)];
@@ -113,7 +125,13 @@ RobotLoop::RobotLoop(const RobotConfig& config, const RobotRunOptions& options)
       dq_(VectorX::Zero(2 * kFriJoints)),
       zeros_(VectorX::Zero(2 * kFriJoints)),
       cycle_ns_(std::llround(config.cycle_s * 1e9)),
-      start_ns_(monotonic_ns()) {
+      start_ns_(monotonic_ns()),
+      answer_deadline_s_(answer_deadline(config, options)) {
+  for (std::size_t a = 0; a < kArmCount; ++a) {
+    link_text_[a] = std::string("arm ") + kArmNames[a] + " (KRC " + peer_text(config.arms[a].krc) + " to " +
+                    to_string(links_[a]->endpoint().local()) + ")";
+  }
+  link_text_[kArmCount] = "the F/T sensor (" + peer_text(config.ft.sensor) + ")";
   if (!config.log_path.empty()) {
     ring_ = std::make_unique<SpscRing<RobotLogRecord>>(kLogRecords);
     writer_ = std::make_unique<LogWriter<RobotLogRecord>>(*ring_, config.log_path, robot_log_header(), write_robot_log_row);
@@ -122,6 +140,41 @@ RobotLoop::RobotLoop(const RobotConfig& config, const RobotRunOptions& options)
 }
 
 RobotLoop::~RobotLoop() = default;
+
+std::string RobotLoop::waiting_message() const {
+  char deadline[32];
+  std::snprintf(deadline, sizeof deadline, "%.4g", answer_deadline_s_);
+  return "waiting up to " + std::string(deadline) + " s for " + link_text_[0] + ", " + link_text_[1] + " and " +
+         link_text_[2];
+}
+
+bool RobotLoop::silent(int link) const {
+  const UdpEndpoint& e = link < kArmCount ? links_[static_cast<std::size_t>(link)]->endpoint() : ft_.endpoint();
+  return e.counters().accepted == 0;
+}
+
+// Before anything was commanded: one line naming every link that never answered, with the
+// datagrams from other sources its socket dropped (a peer address that is off by one).
+void RobotLoop::stop_for_silence(double waited_s) {
+  std::size_t n = static_cast<std::size_t>(std::snprintf(message_, sizeof message_, "no answer within %.4g s from", waited_s));
+  int listed = 0, count = 0;
+  for (int link = 0; link < kLinks; ++link) count += silent(link);
+  for (int link = 0; link < kLinks && n < sizeof message_; ++link) {
+    if (!silent(link)) continue;
+    const char* separator = listed == 0 ? " " : listed == count - 1 ? " and " : ", ";
+    const UdpEndpoint& e = link < kArmCount ? links_[static_cast<std::size_t>(link)]->endpoint() : ft_.endpoint();
+    const auto others = static_cast<unsigned long long>(e.counters().dropped_unknown_peer);
+    n += static_cast<std::size_t>(std::snprintf(message_ + n, sizeof message_ - n, "%s%s", separator,
+                                                link_text_[static_cast<std::size_t>(link)].c_str()));
+    if (others > 0 && n < sizeof message_) {
+      n += static_cast<std::size_t>(std::snprintf(message_ + n, sizeof message_ - n, " [%llu datagram%s from other sources dropped]",
+                                                  others, others == 1 ? "" : "s"));
+    }
+    ++listed;
+  }
+  no_answer_ = true;
+  request_stop(message_, false);
+}
 
 bool RobotLoop::ready() const {
   return links_[0]->has_measurement() && links_[1]->has_measurement() && ft_.has_sample();
@@ -221,6 +274,8 @@ void RobotLoop::supervise(std::int64_t now) {
   for (std::size_t a = 0; a < kArmCount; ++a) {
     const ArmLink& link = *links_[a];
     ArmReading& r = in.arms[a];
+    r.rejected = link.rejections().since_valid();
+    r.rejection = link.rejections().last();
     if (!link.has_measurement()) continue;
     const FriMeasurement& m = link.measurement();
     r.measurement_age_cycles = static_cast<int>(std::min<std::int64_t>((now - link.received_ns()) / cycle_ns_, 1 << 20));
@@ -234,6 +289,8 @@ void RobotLoop::supervise(std::int64_t now) {
   }
   in.ft.age_s = ft_.has_sample() ? seconds(ft_.received_ns(), now) : INFINITY;
   in.ft.status = ft_.status();
+  in.ft.rejected = ft_.rejections().since_valid();
+  in.ft.rejection = ft_.rejections().last();
   copy_to(ft_.reading().force, in.ft.wrench.data(), 3);
   copy_to(ft_.reading().torque, in.ft.wrench.data() + 3, 3);
   in.allow_commanding = !options_.dry_run && stepped_;
@@ -270,12 +327,16 @@ void RobotLoop::check_stop(std::int64_t now) {
       return;
     }
   }
+  const bool waiting = watchdog_.output().state == WatchdogState::monitor;
+  if (waiting && seconds(start_ns_, now) >= answer_deadline_s_ && (silent(0) || silent(1) || silent(2))) {
+    stop_for_silence(answer_deadline_s_);
+    return;
+  }
   const double duration = options_.duration_s;
   if (duration > 0 && ((options_.dry_run && seconds(start_ns_, now) >= duration) ||
                        (task_started_ && seconds(task_start_ns_, now) >= duration))) {
     request_stop(kDurationReached, false);
-  } else if (!options_.dry_run && watchdog_.output().state == WatchdogState::monitor &&
-             seconds(start_ns_, now) >= config_.timing.start_timeout_s) {
+  } else if (!options_.dry_run && waiting && seconds(start_ns_, now) >= config_.timing.start_timeout_s) {
     std::snprintf(message_, sizeof message_, "not ready after %.4g s: %s", config_.timing.start_timeout_s,
                   watchdog_.output().reason);
     request_stop(message_, true);
@@ -351,6 +412,10 @@ RobotRunStatistics RobotLoop::finish() {
     s.commanded_s = seconds(commanding_since_ns_, commanding_until_ns_ != 0 ? commanding_until_ns_ : monotonic_ns());
   }
   const WatchdogOutput& out = watchdog_.output();
+  for (int link = 0; link < kLinks; ++link) {
+    if (silent(link)) s.never_answered.push_back(link < kArmCount ? kArmNames[link] : "ft");
+  }
+  s.no_answer = no_answer_;
   s.fault = out.fault || stop_is_fault_;
   const bool by_duration = !s.fault && out.reason && std::strcmp(out.reason, kDurationReached) == 0;
   if (!by_duration) s.stopped_by = out.reason ? out.reason : "";
@@ -363,6 +428,7 @@ RobotRunStatistics run_robot(const RobotConfig& config, const RobotRunOptions& o
   for (const RealtimeStatus& status : {try_lock_memory(), try_fifo_scheduling(config.realtime_priority)}) {
     if (options.say) options.say(status.ok ? status.message : "warning: " + status.message);
   }
+  if (options.say) options.say(loop.waiting_message());
   while (loop.iterate(std::llround(config.cycle_s * 1e9))) {
   }
   return loop.finish();

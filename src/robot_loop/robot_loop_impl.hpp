@@ -4,6 +4,7 @@
 
 #include <memory>
 #include <optional>
+#include <string>
 
 #include "arm_link.hpp"
 #include "ft_link.hpp"
@@ -33,8 +34,14 @@ class RobotLoop {
   const HybridController& controller() const { return controller_; }
   const ArmLink& link(int arm) const { return *links_[static_cast<std::size_t>(arm)]; }
   const FtLink& ft() const { return ft_; }
+  // "arm A (KRC 192.168.0.10 to 0.0.0.0:49938), ..." and how long the loop waits for them: the
+  // start-up line, so that a wait for a robot that is not there is not a silent one.
+  std::string waiting_message() const;
 
  private:
+  static constexpr int kLinks = kArmCount + 1;  // A, B, the F/T sensor
+  bool silent(int link) const;  // no datagram from the link's peer so far
+  void stop_for_silence(double waited_s);
   bool ready() const;
   void serve(int arm);
   void control_step(int arm, std::int64_t now);
@@ -74,9 +81,12 @@ class RobotLoop {
   std::int64_t cycle_ns_, start_ns_, next_supervision_ns_ = 0, task_start_ns_ = 0, stopped_since_ns_ = 0;
   std::int64_t commanding_since_ns_ = 0, commanding_until_ns_ = 0;
   bool stepped_ = false, task_started_ = false, stop_requested_ = false, stop_is_fault_ = false, finished_ = false;
+  bool no_answer_ = false;  // stopped because a link never answered
+  double answer_deadline_s_;  // since the start: every link must have answered by then
+  std::array<std::string, kLinks> link_text_;  // made before the loop: "arm A (KRC ... to ...)"
   const char* stop_reason_ = nullptr;
   int signal_ = 0;
-  char message_[240] = "";  // the text of a stop reason the loop composes
+  char message_[512] = "";  // the text of a stop reason the loop composes
 };
 
 }  // namespace reldyn::robot

@@ -4,6 +4,7 @@
 #pragma once
 
 #include <algorithm>
+#include <cstring>
 #include <memory>
 
 #include "reldyn/backends/arm_backend.hpp"
@@ -43,6 +44,9 @@ inline robot::RobotConfig rig_config() {
   return c;
 }
 
+// What a scripted KRC does to its measurements, to have them rejected in one way.
+enum class Corruption { none, wrong_id, short_packet, non_finite, bad_state, backwards };
+
 struct ScriptedKrc {
   ScriptedKrc(const robot::Ipv4Endpoint& robot_endpoint, const VectorX& q, ArmModel& model)
       : endpoint(robot::UdpEndpointConfig{loopback_any(), {robot_endpoint}, 2048}), robot_pc(robot_endpoint) {
@@ -58,10 +62,20 @@ struct ScriptedKrc {
     measurement.data.gravity = robot::fri_from_joints(terms.gravity);
   }
   void send() {
-    ++measurement.header.send_sequence;
+    measurement.header.send_sequence = static_cast<std::uint16_t>(
+        measurement.header.send_sequence + (corrupt == Corruption::backwards ? 0xffff : next_step));
+    next_step = 1;
     measurement.header.reflected_sequence = last_answer_sequence;
     std::uint8_t bytes[robot::kFriMeasurementBytes];
-    endpoint.send(robot_pc, bytes, robot::encode(measurement, bytes, sizeof bytes));
+    std::size_t size = robot::encode(measurement, bytes, sizeof bytes);
+    switch (corrupt) {  // offsets: header 8, KRL block 132, interface state (timestamp, state, ...), robot state 36, data
+      case Corruption::wrong_id: bytes[6] = 0x05, bytes[7] = 0x10; break;  // a command's id, 0x1005
+      case Corruption::short_packet: size = 100; break;
+      case Corruption::non_finite: std::memset(bytes + 216, 0xff, 4); break;  // measured joint position 1: NaN
+      case Corruption::bad_state: bytes[144] = 7, bytes[145] = 0; break;     // FRI state 7
+      case Corruption::none: case Corruption::backwards: break;
+    }
+    endpoint.send(robot_pc, bytes, size);
   }
   // The newest answer, if one came since the last call.
   bool answer(robot::FriCommand& out) {
@@ -79,6 +93,8 @@ struct ScriptedKrc {
   robot::Ipv4Endpoint robot_pc;
   robot::FriMeasurement measurement;
   std::uint16_t last_answer_sequence = 0;
+  Corruption corrupt = Corruption::none;
+  std::uint16_t next_step = 1;  // the counter's step at the next send (then 1 again): > 1 is a jump
 };
 
 // Streams once asked to, as a Net F/T does.
@@ -114,11 +130,14 @@ inline std::array<std::unique_ptr<ArmModel>, 2> krc_models() {
   return {make_arm_model(setup, setup.arm_A, ArmBackend::fast), make_arm_model(setup, setup.arm_B, ArmBackend::fast)};
 }
 
+// The KRCs' posture and models are made before the loop: its start clock (the start and answer
+// timeouts) runs from its construction, and the first cycle follows at once.
 struct RobotRig {
   explicit RobotRig(robot::RobotConfig base = rig_config(), robot::RobotRunOptions options = {})
-      : config(with_sensor(std::move(base))), loop(config, options) {
-    const VectorX q0 = experiment::initial_configuration(experiment::load_scenario(config.scenario_path));
-    auto models = krc_models();
+      : config(with_sensor(std::move(base))),
+        q0(experiment::initial_configuration(experiment::load_scenario(config.scenario_path))),
+        models(krc_models()),
+        loop(config, options) {
     for (std::size_t a = 0; a < 2; ++a) {
       krc[a] = std::make_unique<ScriptedKrc>(loop.link(static_cast<int>(a)).endpoint().local(),
                                             q0.segment<7>(7 * static_cast<Eigen::Index>(a)), *models[a]);
@@ -157,6 +176,8 @@ struct RobotRig {
 
   ScriptedSensor sensor;  // first: the loop's configuration takes its port
   robot::RobotConfig config;
+  VectorX q0;
+  std::array<std::unique_ptr<ArmModel>, 2> models;
   robot::RobotLoop loop;
   std::array<std::unique_ptr<ScriptedKrc>, 2> krc;
   std::array<robot::FriCommand, 2> answers{};

@@ -13,6 +13,7 @@ import math
 import os
 import signal
 import socket
+import struct
 import subprocess
 import time
 from pathlib import Path
@@ -304,5 +305,77 @@ def test_bad_input_is_one_line(tmp_path):
 def test_no_robot_there_is_a_timely_stop(session):
     s = session(watchdog={"start_timeout_s": 1})
     code, out, err = s.run_robot(timeout=30)
-    assert code == 3, err
-    assert err.strip().splitlines()[-1] == "reldyn: stopped: not ready after 1 s: arm A: no measurement yet"
+    assert code == 4, err  # nothing answered: not a safety stop
+    assert err.strip().splitlines()[-1] == (
+        f"reldyn: stopped: no answer within 1 s from arm A (KRC 127.0.0.1 to 127.0.0.1:{s.ports['A']}), "
+        f"arm B (KRC 127.0.0.1 to 127.0.0.1:{s.ports['B']}) and the F/T sensor (127.0.0.1:{s.ports['ft']})"), err
+    assert s.robot_stats()["never_answered"] == ["A", "B", "ft"]
+
+
+def test_the_krc_leaves_command_mode_on_the_stop_flag(session):
+    s = session()
+    s.start_emulator(duration=40)
+    code, out, err = s.run_robot("--duration", 1, timeout=60)
+    time.sleep(0.5)  # a few cycles for friStop after the PC's last answer
+    emulator = s.stop_emulator()
+    assert code == 0, (out, err)
+    for arm in "AB":
+        e = emulator["arms"][arm]
+        assert e["command_mode_s"] >= 0, e
+        # in command mode for 1 s of task and the ramp down (1.5 s; plant time, which a lag may
+        # hold back a little), then friStop on $FRI_FRM_BOOL[1]
+        assert e["left_command_s"] - e["command_mode_s"] >= 1.0, e
+        assert e["drives_off_s"] < 0, e  # a stop, not the KRC's own safety reaction
+
+
+def test_measurements_carry_the_krcs_clock(tmp_path):
+    """The interface block's timestamp is the KRC's system time at its cycle (friComm.h: "current
+    system time in seconds"): one cycle apart from packet to packet, also in the burst the emulator
+    sends after it was held up (here: SIGSTOP for 0.3 s), and on B's own clock (4 ms later)."""
+    scenario, _ = drive_scenario(tmp_path)
+    receivers = [socket.socket(socket.AF_INET, socket.SOCK_DGRAM) for _ in range(2)]
+    for r in receivers:
+        r.bind(("127.0.0.1", 0))
+        r.setblocking(False)
+    ports = [r.getsockname()[1] for r in receivers]
+    emulator = subprocess.Popen(
+        [CLI, "emulate", str(scenario), "--fri", f"A=127.0.0.1:{ports[0]},B=127.0.0.1:{ports[1]}", "--ft", str(free_udp_ports(1)[0]),
+         "--skew-ms", "4", "--drift-ppm", "1000", "--duration", "30", "--realtime-priority", "0"],
+        stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    packets = [[], []]  # (arrival, sequence, timestamp)
+
+    def read_for(seconds):
+        end = time.monotonic() + seconds
+        while time.monotonic() < end:
+            for arm, r in enumerate(receivers):
+                try:
+                    while True:
+                        data = r.recv(2048)
+                        assert len(data) == 916 and int.from_bytes(data[6:8], "little") == 0x2006
+                        packets[arm].append((time.monotonic(), int.from_bytes(data[0:2], "little"),
+                                             struct.unpack_from("<f", data, 140)[0]))
+                except BlockingIOError:
+                    pass
+            time.sleep(0.0005)
+
+    try:
+        read_for(1.5)
+        emulator.send_signal(signal.SIGSTOP)
+        time.sleep(0.3)
+        emulator.send_signal(signal.SIGCONT)
+        read_for(1.0)
+    finally:
+        emulator.send_signal(signal.SIGCONT)
+        emulator.send_signal(signal.SIGINT)
+        emulator.communicate(timeout=30)
+        for r in receivers:
+            r.close()
+    for arm, offset in ((0, 0.0), (1, 0.004)):
+        p = packets[arm]
+        assert len(p) > 100, len(p)
+        steps = [(b[1] - a[1]) % 65536 for a, b in zip(p, p[1:])]
+        assert all(step == 1 for step in steps), steps  # loopback loses nothing
+        for (_, sequence, stamp) in p:
+            assert abs(stamp - (offset + sequence * CYCLE_S)) < 1e-5, (arm, sequence, stamp)
+        burst = sum(1 for a, b in zip(p, p[1:]) if b[0] - a[0] < CYCLE_S / 4)
+        assert burst >= 10, burst  # the catch-up after the hold-up did happen (each still one cycle apart)

@@ -113,6 +113,25 @@ TEST(FriSequenceTracker, GapsDuplicatesAndStalePackets) {
   EXPECT_EQ(u.on_measurement(measurement(0x0001)), SequenceStep::stale);  // 0x8001 behind 0x8000
 }
 
+TEST(FriSequenceTracker, JumpsAheadAreCountedApart) {
+  FriSequenceTracker t;
+  t.on_measurement(measurement(65530));
+  EXPECT_EQ(t.counters().largest_step, 0u);
+  t.on_measurement(measurement(65531));
+  t.on_measurement(measurement(65534));  // a step of 3: two lost, not a jump
+  EXPECT_EQ(t.counters().jumps, 0u);
+  EXPECT_EQ(t.counters().largest_step, 3u);
+  t.on_measurement(measurement(2));  // a step of 4 through the wrap: a jump
+  t.on_measurement(measurement(1000));
+  t.on_measurement(measurement(999));  // behind: stale, not a step
+  EXPECT_EQ(t.counters().jumps, 2u);
+  EXPECT_EQ(t.counters().largest_step, 998u);
+  EXPECT_EQ(t.counters().lost, 2u + 3u + 997u);
+  EXPECT_STREQ(describe_rejection(SequenceStep::stale), "sequence counter ran backwards");
+  EXPECT_STREQ(describe_rejection(SequenceStep::duplicate), "sequence counter repeated");
+  EXPECT_EQ(describe_rejection(SequenceStep::gap), nullptr);
+}
+
 TEST(FriSequenceTracker, AnswersAndLateAnswers) {
   FriSequenceTracker t;
   t.on_measurement(measurement(100, 0));

@@ -171,6 +171,99 @@ TEST(RobotLoop, MalformedDatagramsAreCountedAndIgnored) {
   EXPECT_EQ(ft.malformed[static_cast<std::size_t>(DecodeStatus::oversized)], 10u);
 }
 
+// Every measurement B sends is rejected in one way: the stop says how, not only that none came.
+struct RejectionCase {
+  const char* name;
+  Corruption corruption;
+  const char* cause;
+};
+
+class RobotLoopRejection : public ::testing::TestWithParam<RejectionCase> {};
+
+TEST_P(RobotLoopRejection, TheStopNamesTheLastRejectionsCause) {
+  RobotRig rig;
+  start_commanding(rig);
+  rig.krc[1]->corrupt = GetParam().corruption;
+  for (int i = 0; i < 500 && rig.state() == WatchdogState::commanding; ++i) rig.cycle();
+  EXPECT_EQ(rig.state(), WatchdogState::ramping_down);
+  EXPECT_TRUE(rig.loop.watchdog().output().fault);
+  rig.run(500);
+  const RobotRunStatistics s = rig.loop.finish();
+  EXPECT_TRUE(s.fault);
+  const std::string prefix = "arm B: no valid measurement for ";
+  EXPECT_EQ(s.stopped_by.rfind(prefix, 0), 0u) << s.stopped_by;
+  const std::string suffix = std::string(" datagrams rejected since, the last: ") + GetParam().cause;
+  ASSERT_GE(s.stopped_by.size(), suffix.size());
+  EXPECT_EQ(s.stopped_by.substr(s.stopped_by.size() - suffix.size()), suffix) << s.stopped_by;
+  EXPECT_TRUE(s.never_answered.empty());
+  EXPECT_FALSE(s.no_answer);
+}
+
+INSTANTIATE_TEST_SUITE_P(
+    Causes, RobotLoopRejection,
+    ::testing::Values(RejectionCase{"WrongId", Corruption::wrong_id, "wrong datagram id"},
+                      RejectionCase{"ShortPacket", Corruption::short_packet, "short packet (truncated)"},
+                      RejectionCase{"NonFinite", Corruption::non_finite, "non-finite value (NaN or infinite)"},
+                      RejectionCase{"BadState", Corruption::bad_state,
+                                    "bad state value (an FRI state, quality or control, or an RDT command, out of range)"},
+                      RejectionCase{"Backwards", Corruption::backwards, "sequence counter ran backwards"}),
+    [](const ::testing::TestParamInfo<RejectionCase>& p) { return std::string(p.param.name); });
+
+TEST(RobotLoop, ACounterJumpingAheadIsCountedNotAFault) {
+  RobotRig rig;
+  start_commanding(rig);
+  rig.krc[0]->next_step = 10;  // nine measurements skipped at once
+  rig.run(20);
+  rig.krc[0]->next_step = 3;   // two: a gap, not a jump
+  rig.run(20);
+  EXPECT_EQ(rig.state(), WatchdogState::commanding) << rig.loop.watchdog().output().reason;
+  const RobotRunStatistics s = rig.loop.finish();
+  EXPECT_EQ(s.arms[0].sequence.jumps, 1u);
+  EXPECT_EQ(s.arms[0].sequence.largest_step, 10u);
+  EXPECT_EQ(s.arms[0].sequence.lost, 9u + 2u);
+  EXPECT_EQ(s.arms[1].sequence.jumps, 0u);
+  EXPECT_EQ(s.arms[1].sequence.largest_step, 1u);
+}
+
+// Nothing answers: the wait ends at the duration (not the 5 s start timeout), the stop names
+// every silent link and is not a fault.
+TEST(RobotLoop, NoAnswerWaitsAtMostTheDurationAndNamesTheSilentLinks) {
+  RobotRunOptions options;
+  options.duration_s = 0.3;
+  const std::int64_t begin_ns = monotonic_ns();  // before the loop's own start
+  RobotRig rig(rig_config(), options);
+  rig.arm_alive = {false, false};
+  rig.sensor_alive = false;
+  rig.run(5000);  // 10 s at most
+  const double waited_s = 1e-9 * static_cast<double>(monotonic_ns() - begin_ns);
+  EXPECT_GE(waited_s, 0.3);
+  EXPECT_LT(waited_s, 2.5);  // far below the start timeout, with room for a loaded machine
+  const RobotRunStatistics s = rig.loop.finish();
+  EXPECT_TRUE(s.no_answer);
+  EXPECT_FALSE(s.fault);
+  EXPECT_EQ(s.signal, 0);
+  EXPECT_EQ(s.never_answered, (std::vector<std::string>{"A", "B", "ft"}));
+  EXPECT_EQ(s.task.samples, 0u);
+  const auto local = [&](int arm) { return to_string(rig.loop.link(arm).endpoint().local()); };
+  EXPECT_EQ(s.stopped_by, "no answer within 0.3 s from arm A (KRC 127.0.0.1 to " + local(0) + "), arm B (KRC 127.0.0.1 to " +
+                              local(1) + ") and the F/T sensor (" + to_string(rig.sensor.endpoint.local()) + ")");
+}
+
+TEST(RobotLoop, NoAnswerFromOneArmNamesItAndTheSourcesDropped) {
+  RobotConfig config = rig_config();
+  config.timing.start_timeout_s = 0.5;
+  config.arms[1].krc = parse_ipv4_endpoint("127.0.0.1:9");  // B's KRC sends from another port
+  RobotRig rig(config);
+  rig.run(500);
+  const RobotRunStatistics s = rig.loop.finish();
+  EXPECT_TRUE(s.no_answer);
+  EXPECT_EQ(s.never_answered, (std::vector<std::string>{"B"}));
+  const std::string expected = "no answer within 0.5 s from arm B (KRC 127.0.0.1:9 to " + to_string(rig.loop.link(1).endpoint().local()) + ") [";
+  EXPECT_EQ(s.stopped_by.rfind(expected, 0), 0u) << s.stopped_by;
+  EXPECT_NE(s.stopped_by.find(" datagrams from other sources dropped]"), std::string::npos) << s.stopped_by;
+  EXPECT_GT(s.arms[0].cycles, 0u);  // A was answered all the while
+}
+
 TEST(RobotLoop, AnotherSourceIsDroppedAndCounted) {
   RobotConfig config = rig_config();
   config.arms[1].krc = parse_ipv4_endpoint("127.0.0.1:9");  // only that port of the KRC's host
@@ -220,13 +313,14 @@ TEST(RobotLoop, ASignalStopsLikeAStopRequest) {
 
 TEST(RobotLoop, NotReadyInTimeIsAFault) {
   RobotConfig config = rig_config();
-  config.timing.start_timeout_s = 0.1;
+  config.timing.start_timeout_s = 0.3;  // all three links answer within: not the no-answer stop
   RobotRig rig(config);
   rig.krc[0]->measurement.robot.power = 0x3f;
   rig.run(500);
   const RobotRunStatistics s = rig.loop.finish();
   EXPECT_TRUE(s.fault);
-  EXPECT_EQ(s.stopped_by, "not ready after 0.1 s: arm A: drives off (power bits 0x3f)");
+  EXPECT_FALSE(s.no_answer);
+  EXPECT_EQ(s.stopped_by, "not ready after 0.3 s: arm A: drives off (power bits 0x3f)");
 }
 
 TEST(RobotLoop, AnFriCycleOtherThanConfiguredStops) {

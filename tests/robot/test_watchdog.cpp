@@ -112,6 +112,35 @@ TEST_F(WatchdogScenario, DeadArmBeyondTheAllowedAge) {
   EXPECT_EQ(step().state, WatchdogState::stopped);
 }
 
+TEST_F(WatchdogScenario, ASilenceOfRejectedDatagramsNamesTheLastCause) {
+  input_.arms[0].rejected = 1;
+  input_.arms[0].rejection = "wrong datagram id";
+  step();
+  EXPECT_STREQ(watchdog_.output().reason, "arm A: no valid measurement yet: 1 datagram rejected, the last: wrong datagram id");
+  input_ = healthy_input(0.0);
+  input_.ft.age_s = INFINITY;
+  step();
+  EXPECT_STREQ(watchdog_.output().reason, "F/T: no sample yet");
+  input_.ft.rejected = 3;
+  input_.ft.rejection = "packet too long";
+  step();
+  EXPECT_STREQ(watchdog_.output().reason, "F/T: no valid sample yet: 3 datagrams rejected, the last: packet too long");
+  reach_full_torque();
+  input_.arms[1].measurement_age_cycles = 4;
+  input_.arms[1].rejected = 4;
+  input_.arms[1].rejection = "sequence counter ran backwards";
+  EXPECT_EQ(fault_cause(),
+            "arm B: no valid measurement for 4 cycles (limit 3): 4 datagrams rejected since, the last: sequence counter ran backwards");
+}
+
+TEST_F(WatchdogScenario, AStaleSensorNamesItsLastRejection) {
+  reach_full_torque();
+  input_.ft.age_s = 0.025;
+  input_.ft.rejected = 12;
+  input_.ft.rejection = "short packet (truncated)";
+  EXPECT_EQ(fault_cause(), "F/T: newest valid sample 25 ms old (limit 20 ms): 12 datagrams rejected since, the last: short packet (truncated)");
+}
+
 TEST_F(WatchdogScenario, QualityDrop) {
   reach_full_torque();
   input_.arms[1].quality = FriQuality::bad;

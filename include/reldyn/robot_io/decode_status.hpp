@@ -23,4 +23,7 @@ inline constexpr std::size_t kDecodeStatusCount = 7;
 /// "ok", "truncated", "oversized", ...: the names statistics and logs use.
 const char* to_string(DecodeStatus status);
 
+/// What a person reads in a stop reason: "short packet (truncated)", "wrong datagram id", ...
+const char* describe(DecodeStatus status);
+
 }  // namespace reldyn::robot

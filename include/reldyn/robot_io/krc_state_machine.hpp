@@ -75,8 +75,10 @@ class KrcStateMachine {
 
   const KrcCycle& cycle() const { return cycle_; }
   const KrcStatistics& statistics() const { return stats_; }
-  /// The measurement's interface block: state, quality, periods and the statistics.
-  FriInterfaceState interface_state(double time_s) const;
+  /// The measurement's interface block: state, quality, periods and the statistics, with the
+  /// timestamp `krc_time_s`: the KRC's system time at this cycle (its own clock, one cycle apart
+  /// from one measurement to the next, whenever the packet actually leaves).
+  FriInterfaceState interface_state(double krc_time_s) const;
 
  private:
   void close_cycle();

@@ -52,6 +52,11 @@ struct ArmReading {
   JointValues position{};    ///< rad
   JointValues velocity{};    ///< rad/s
   JointValues torque{};      ///< N·m: the additional torque the controller asks for this cycle
+  /// Datagrams from the KRC rejected since its newest valid measurement (or since the start),
+  /// and why the last of them was (a static phrase, e.g. "wrong datagram id"): a link that
+  /// falls silent because everything it sends is rejected says so.
+  std::uint64_t rejected = 0;
+  const char* rejection = nullptr;
 };
 
 /// The F/T sensor as the watchdog sees it (the controller's reading is reldyn::FtReading).
@@ -59,6 +64,8 @@ struct FtSensorState {
   double age_s = 0.0;        ///< since the newest sample arrived
   std::uint32_t status = 0;  ///< the sensor's status word, 0 = healthy
   std::array<double, 6> wrench{};  ///< N, N·m
+  std::uint64_t rejected = 0;        ///< as ArmReading's: rejected since the newest valid record
+  const char* rejection = nullptr;
 };
 
 struct WatchdogInput {
@@ -104,7 +111,7 @@ class Watchdog {
   double commanding_since_s_ = 0.0;
   double ramp_down_since_s_ = 0.0;
   std::array<JointValues, kArmCount> frozen_torque_{};
-  std::array<char, 200> message_{};  ///< the text `out_.reason` points to
+  std::array<char, 512> message_{};  ///< the text `out_.reason` points to
 };
 
 }  // namespace reldyn::robot

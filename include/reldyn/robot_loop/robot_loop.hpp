@@ -16,6 +16,7 @@
 #include <cstdint>
 #include <functional>
 #include <string>
+#include <vector>
 
 #include "reldyn/robot_io/latency_histogram.hpp"
 #include "reldyn/robot_loop/robot_config.hpp"
@@ -64,6 +65,10 @@ struct RobotRunStatistics {
   std::string stopped_by;            ///< empty: the duration ended the run; else the cause, one line
   int signal = 0;                    ///< the signal that stopped it, or 0
   bool fault = false;                ///< a safety stop (or not ready in time)
+  /// Before commanding, a link that never answered stops the run at start_timeout_s, or at the
+  /// duration when that is shorter: `no_answer`, not a fault (nothing was commanded).
+  bool no_answer = false;
+  std::vector<std::string> never_answered;  ///< "A", "B", "ft": no datagram came from these peers
   std::uint64_t log_rows = 0, log_overflows = 0;  ///< rows written; records dropped (ring full)
   bool log_failed = false;                        ///< a write to the log failed (disk full, ...)
 };
