@@ -325,7 +325,8 @@ def test_the_krc_leaves_command_mode_on_the_stop_flag(session):
         # in command mode for 1 s of task and the ramp down (1.5 s; plant time, which a lag may
         # hold back a little), then friStop on $FRI_FRM_BOOL[1]
         assert e["left_command_s"] - e["command_mode_s"] >= 1.0, e
-        assert e["drives_off_s"] < 0, e  # a stop, not the KRC's own safety reaction
+        # friStop, not the KRC's own reaction to missed answers (drives off, which also leaves command mode)
+        assert e["drives_off_s"] < 0 or e["left_command_s"] < e["drives_off_s"], e
 
 
 def test_measurements_carry_the_krcs_clock(tmp_path):
