@@ -1,9 +1,11 @@
 """`reldyn robot` and `reldyn-robot` with nothing answering (docs/robot.md, Exit status): the wait
 ends at the duration, not at the 20 s start timeout; the stop names both arms and the F/T sensor,
-exits 4 (not 3, a safety stop), and the summary has no task metrics (null, not 0)."""
+exits 4 (not 3, a safety stop), and the summary has no task metrics (null, not 0). And a KRC whose
+sequence counter jumps ahead: a warning after the run, counted in the statistics."""
 import json
 import os
 import socket
+import struct
 import subprocess
 import time
 from pathlib import Path
@@ -64,3 +66,46 @@ def test_no_robot_waits_at_most_the_duration_and_names_the_silent_links(tmp_path
     assert s["never_answered"] == ["A", "B", "ft"]
     assert s["stopped_by"].startswith("no answer within 3 s from arm A")
     assert s["details"]["no_answer"] is True and s["details"]["fault"] is False and s["details"]["task_samples"] == 0
+
+
+def measurement(sequence):
+    """An FRI measurement as a KRC in monitor mode sends it: header, the 8 ms cycle, the rest zero."""
+    packet = bytearray(916)
+    struct.pack_into("<HHHH", packet, 0, sequence % 65536, 0, 916, 0x2006)
+    struct.pack_into("<HH", packet, 144, 1, 2)        # FRI state monitor, quality ok
+    struct.pack_into("<f", packet, 148, 0.008)        # desired measurement sample time
+    return bytes(packet)
+
+
+def test_a_counter_jumping_ahead_is_a_warning_after_the_run(tmp_path):
+    config, (port_A, port_B, _) = silent_config(tmp_path)
+    stats = tmp_path / "stats.json"
+    p = subprocess.Popen([*CLIS["reldyn robot"], str(config), "--dry-run", "--duration", "1.5", "--stats", str(stats)],
+                         stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    try:
+        err = []
+        for line in p.stderr:  # the sockets are bound once it says what it waits for
+            err.append(line)
+            if "waiting up to" in line:
+                break
+        with socket.socket(socket.AF_INET, socket.SOCK_DGRAM) as krc:
+            sequence = 100
+            for k in range(60):
+                sequence += 10 if k == 30 else 1  # nine measurements skipped at once, on A only
+                krc.sendto(measurement(sequence), ("127.0.0.1", port_A))
+                krc.sendto(measurement(k), ("127.0.0.1", port_B))
+                time.sleep(0.008)
+        out, rest = p.communicate(timeout=60)
+    finally:
+        if p.poll() is None:
+            p.kill()
+    err = "".join(err) + rest
+    assert p.returncode == 4, err  # the F/T sensor never answered
+    assert "reldyn robot: warning: arm A: the KRC's sequence counter jumped ahead 1 time by more than 3 " \
+           "(largest step 10; 9 measurements lost in all)" in err, err
+    assert "arm B: the KRC's sequence counter" not in err, err
+    s = json.loads(stats.read_text())
+    assert s["never_answered"] == ["ft"]
+    assert s["details"]["sequence"]["A"]["jumps"] == 1 and s["details"]["sequence"]["A"]["largest_step"] == 10
+    assert s["details"]["sequence"]["B"]["jumps"] == 0
+    assert err.strip().splitlines()[-1].startswith("reldyn: stopped: no answer within 1.5 s from the F/T sensor")

@@ -69,7 +69,7 @@ struct RobotTiming {
   FriQuality min_quality = FriQuality::ok;
   double max_ft_age_s = 0.02;
   double ramp_up_s = 0.5, ramp_down_s = 0.5;
-  double start_timeout_s = 20.0;  ///< both arms and the F/T healthy within this, or stop
+  double start_timeout_s = 20.0;  ///< both arms and the F/T healthy within this, or stop (a link that never answered: at the duration already, when shorter)
   double stop_timeout_s = 2.0;    ///< after stopping: answer zero torque until the KRCs leave command mode, at most this long
 };
 
