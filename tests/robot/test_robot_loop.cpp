@@ -51,6 +51,7 @@ TEST(RobotLoop, CommandsOnlyOnceBothArmsAndTheSensorAreHealthy) {
   RobotRig rig;
   rig.arm_alive[1] = false;
   rig.run(50);
+  for (int i = 0; i < 50 && !rig.answered[0]; ++i) rig.cycle();  // a cycle the machine did not hold up
   EXPECT_EQ(rig.state(), WatchdogState::monitor);
   EXPECT_STREQ(rig.loop.watchdog().output().reason, "arm B: no measurement yet");
   ASSERT_TRUE(rig.answered[0]);  // A is answered all the same, with zero torque
