@@ -156,7 +156,8 @@ def test_experiment1_matches_the_in_process_simulation(tmp_path, session):
     s.start_emulator(duration=TASK_S + 30)
     code, out, err = s.run_robot("--duration", TASK_S, timeout=TASK_S + 60)
     emulator = s.stop_emulator()
-    assert code == 0, (out, err)
+    assert code == 0, (out, err, {arm: {k: v for k, v in e.items() if k != "endpoint"} for arm, e in emulator["arms"].items()},
+                       emulator["late_steps"], emulator["max_lag_ms"])
     stats = s.robot_stats()
     assert stats["stopped_by"] is None
     assert emulator["max_lag_ms"] < 1000 * MAX_AGE_CYCLES * CYCLE_S, emulator  # it kept up with the wall clock
