@@ -138,6 +138,36 @@ install(DIRECTORY models/ DESTINATION ${RELDYN_DATADIR}/models
   FILES_MATCHING PATTERN "*.urdf" PATTERN "*.yaml" PATTERN "README.md")
 install(DIRECTORY scenarios/ DESTINATION ${RELDYN_DATADIR}/scenarios FILES_MATCHING PATTERN "*.yaml")
 
+# The browser replay's viewer (web/, docs/replay.md): three.js and uPlot from web/node_modules
+# (npm ci, scripts/install-deps.sh) bundled by esbuild into share/reldyn/replay/, where
+# `reldyn sim` and `reldyn replay` copy it from. Without node or web/node_modules the viewer is
+# not built, the CLI writes no replays (with a warning) and the replay tests are not defined.
+find_program(RELDYN_NODE node)
+set(RELDYN_WEB ${PROJECT_SOURCE_DIR}/web)
+set(RELDYN_REPLAY_VIEWER OFF)
+if(RELDYN_NODE AND EXISTS ${RELDYN_WEB}/node_modules/esbuild/package.json AND EXISTS ${RELDYN_WEB}/node_modules/three/package.json
+   AND EXISTS ${RELDYN_WEB}/node_modules/uplot/package.json)
+  set(RELDYN_REPLAY_VIEWER ON)
+  set(RELDYN_REPLAY_OUT ${CMAKE_BINARY_DIR}/${RELDYN_DATADIR}/replay)
+  file(GLOB RELDYN_REPLAY_SOURCES CONFIGURE_DEPENDS ${RELDYN_WEB}/replay/src/*)
+  set(RELDYN_REPLAY_INPUTS ${RELDYN_REPLAY_SOURCES} ${RELDYN_WEB}/replay/replay.html ${RELDYN_WEB}/replay/build.mjs
+    ${RELDYN_WEB}/package-lock.json)
+  if(EXISTS ${RELDYN_WEB}/node_modules/.package-lock.json)
+    list(APPEND RELDYN_REPLAY_INPUTS ${RELDYN_WEB}/node_modules/.package-lock.json)  # rewritten by npm ci
+  endif()
+  add_custom_command(OUTPUT ${RELDYN_REPLAY_OUT}/replay.js ${RELDYN_REPLAY_OUT}/replay.html
+    COMMAND ${RELDYN_NODE} ${RELDYN_WEB}/replay/build.mjs ${RELDYN_REPLAY_OUT}
+    DEPENDS ${RELDYN_REPLAY_INPUTS}
+    COMMENT "Bundling the replay viewer (esbuild) into ${RELDYN_REPLAY_OUT}" VERBATIM)
+  add_custom_target(reldyn_replay_viewer ALL DEPENDS ${RELDYN_REPLAY_OUT}/replay.js ${RELDYN_REPLAY_OUT}/replay.html)
+  add_dependencies(reldyn_cli reldyn_replay_viewer)
+  install(FILES ${RELDYN_REPLAY_OUT}/replay.js ${RELDYN_REPLAY_OUT}/replay.html DESTINATION ${RELDYN_DATADIR}/replay)
+else()
+  message(WARNING "reldyn: the browser replay's viewer is not built: it needs node and web/node_modules "
+    "(scripts/install-deps.sh, or: cd web && npm ci). `reldyn sim` and `reldyn replay` then write no replay.html, "
+    "and the replay tests are not defined.")
+endif()
+
 # API reference (Doxygen), on request only: cmake --build build --target docs
 find_package(Doxygen QUIET)
 if(DOXYGEN_FOUND)

@@ -1,6 +1,8 @@
 #!/usr/bin/env bash
-# Installs the Debian packages reldyn builds and tests with. Only missing packages are
-# installed; works as root or through sudo. Usage: scripts/install-deps.sh
+# Installs the Debian packages reldyn builds and tests with, and the browser replay's npm
+# packages (web/node_modules, pinned by web/package-lock.json: `npm ci`, again only when the
+# lockfile changed). Only missing packages are installed; works as root or through sudo.
+# Usage: scripts/install-deps.sh
 set -euo pipefail
 
 packages=(
@@ -16,18 +18,34 @@ packages=(
   python3-distributed
   doxygen
   qemu-user
+  nodejs chromium
 )
 
 missing=()
 for p in "${packages[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
 done
+if [ "$(id -u)" -eq 0 ]; then sudo=(); else sudo=(sudo); fi
 if [ ${#missing[@]} -eq 0 ]; then
   echo "install-deps: all ${#packages[@]} packages present"
-  exit 0
+else
+  echo "install-deps: installing ${missing[*]}"
+  "${sudo[@]}" apt-get update -qq
+  DEBIAN_FRONTEND=noninteractive "${sudo[@]}" apt-get install -y -qq --no-install-recommends "${missing[@]}"
+fi
+# Debian's nodejs comes without npm (NodeSource's brings its own).
+if ! command -v npm > /dev/null; then
+  echo "install-deps: installing npm"
+  DEBIAN_FRONTEND=noninteractive "${sudo[@]}" apt-get install -y -qq --no-install-recommends npm
 fi
 
-if [ "$(id -u)" -eq 0 ]; then sudo=(); else sudo=(sudo); fi
-echo "install-deps: installing ${missing[*]}"
-"${sudo[@]}" apt-get update -qq
-DEBIAN_FRONTEND=noninteractive "${sudo[@]}" apt-get install -y -qq --no-install-recommends "${missing[@]}"
+# The replay viewer's npm packages (three, uplot, esbuild, puppeteer-core), exactly as locked.
+web=$(cd "$(dirname "$0")/../web" && pwd)
+stamp=$web/node_modules/.reldyn-package-lock.json
+if [ -f "$stamp" ] && cmp -s "$stamp" "$web/package-lock.json"; then
+  echo "install-deps: web/node_modules up to date"
+else
+  echo "install-deps: npm ci in web/"
+  (cd "$web" && npm ci --no-audit --no-fund)
+  cp "$web/package-lock.json" "$stamp"
+fi

@@ -135,3 +135,19 @@ if(RELDYN_QEMU AND RELDYN_KERNEL_CLONES AND NOT RELDYN_NATIVE_ARCH AND CMAKE_SYS
     set_tests_properties(${name}_baseline_clone PROPERTIES ENVIRONMENT RELDYN_EXPECTED_KERNEL_CLONE=x86-64 TIMEOUT 300)
   endforeach()
 endif()
+
+# The browser replay (docs/replay.md) in Debian's Chromium, headless: the viewer on synthetic runs
+# (and the harness catching faults), a short `reldyn sim` run's replay against its own log, and
+# `reldyn replay` on a robot log of the same joint positions (after it: FIXTURES). Chromium's
+# software WebGL is heavy, so one at a time (RUN_SERIAL); about 40 s each.
+if(RELDYN_REPLAY_VIEWER)
+  add_test(NAME replay_fixture COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/replay/run_fixture_test.sh)
+  set(RELDYN_REPLAY_WORK ${CMAKE_CURRENT_BINARY_DIR}/replay_cli)
+  add_test(NAME replay_sim COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/replay/cli_replay_test.py sim
+    --reldyn $<TARGET_FILE:reldyn_cli> --work ${RELDYN_REPLAY_WORK})
+  add_test(NAME replay_robot_log COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/replay/cli_replay_test.py robot
+    --reldyn $<TARGET_FILE:reldyn_cli> --work ${RELDYN_REPLAY_WORK})
+  set_tests_properties(replay_sim PROPERTIES FIXTURES_SETUP replay_sim_run)
+  set_tests_properties(replay_robot_log PROPERTIES FIXTURES_REQUIRED replay_sim_run)
+  set_tests_properties(replay_fixture replay_sim replay_robot_log PROPERTIES RUN_SERIAL ON TIMEOUT 300)
+endif()

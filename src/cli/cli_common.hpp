@@ -73,5 +73,12 @@ void add_robot_command(CLI::App& app);
 // `reldyn robot`'s arguments and callback on `cmd` (the subcommand, or reldyn-robot's own app).
 void add_robot_options(CLI::App& cmd);
 void add_emulate_command(CLI::App& app);
+void add_replay_command(CLI::App& app);
+
+// The browser replay's viewer (share/reldyn/replay/replay.js and replay.html), installed with
+// reldyn when it was built with node (docs/replay.md).
+bool replay_viewer_available();
+// Writes `out`/`page` (the viewer's page, reading `data_file` beside it) and `out`/replay.js.
+void install_replay_page(const std::filesystem::path& out, const std::string& page, const std::string& data_file);
 
 }  // namespace reldyn::cli

@@ -1,6 +1,8 @@
 // `reldyn sim SCENARIO.yaml --out DIR [--video] [--run NAME]... [--duration S]`: runs a scenario's
 // runs in the MuJoCo plant and writes DIR/metrics.json, DIR/log_<run>.csv (DIR/log.csv is the
-// first run's), DIR/plots/*.png (python/reldyn_plots/run.py) and DIR/render/*.png.
+// first run's), DIR/plots/*.png (python/reldyn_plots/run.py), DIR/render/*.png and the browser
+// replays DIR/replay_<run>.html + replay_<run>_data.js + replay.js (DIR/replay.html is the first
+// run's; docs/replay.md).
 #include <unistd.h>
 
 #include <cstdio>
@@ -24,7 +26,7 @@ struct SimOptions {
   std::string scenario, out;
   std::vector<std::string> runs;
   double duration = 0.0;
-  bool video = false, no_render = false, no_plots = false;
+  bool video = false, no_render = false, no_plots = false, no_replay = false;
   int snapshots = 6;
 };
 
@@ -63,6 +65,11 @@ void run_sim(const SimOptions& o) {
   create_output_dir(out / "plots");
   create_output_dir(out / "render");
   const bool tty = isatty(fileno(stderr));
+  const bool replay = !o.no_replay && replay_viewer_available();
+  if (!o.no_replay && !replay) {
+    std::fprintf(stderr, "reldyn: warning: the replay viewer is not installed (%s is missing: reldyn was built without node "
+                 "and web/node_modules, docs/replay.md), no replay written\n", (share_dir() / "replay" / "replay.js").c_str());
+  }
   nlohmann::json runs = nlohmann::json::array();
   std::vector<experiment::RunResult> results;
   for (std::size_t i = 0; i < s.runs.size(); ++i) {
@@ -74,11 +81,17 @@ void run_sim(const SimOptions& o) {
     ro.render_dir = o.no_render ? "" : (out / "render").string();
     ro.snapshots = o.snapshots;
     ro.video_fps = o.video ? 25.0 : 0.0;
+    const std::string replay_data = "replay_" + spec.name + "_data.js";
+    if (replay) ro.replay_data = (out / replay_data).string();
     const std::string label = "[" + std::to_string(i + 1) + "/" + std::to_string(s.runs.size()) + "] " + spec.name;
     if (tty) ro.progress = [label](double f) { progress_bar(label, f); };
     results.push_back(sim::run_scenario_run(s, spec, ro));
     if (tty) std::fprintf(stderr, "\n");
     if (i == 0) write_file(out / "log.csv", file_text(log_path));
+    if (replay) {
+      install_replay_page(out, "replay_" + spec.name + ".html", replay_data);
+      if (i == 0) install_replay_page(out, "replay.html", replay_data);
+    }
     runs.push_back(run_json(s, results.back()));
   }
   const nlohmann::json metrics = {{"scenario", s.name}, {"scenario_file", o.scenario}, {"runs", runs}};
@@ -88,6 +101,7 @@ void run_sim(const SimOptions& o) {
   if (!o.no_plots) plot("run", out);
   std::printf("metrics: %s\nplots:   %s\nrenders: %s\n", (out / "metrics.json").c_str(), (out / "plots").c_str(),
               (out / "render").c_str());
+  if (replay) std::printf("replay:  %s (one per run: %s)\n", (out / "replay.html").c_str(), (out / "replay_<run>.html").c_str());
 }
 
 }  // namespace
@@ -103,6 +117,7 @@ void add_sim_command(CLI::App& app) {
   cmd->add_flag("--video", o->video, "Also write an MP4 per run (ffmpeg)");
   cmd->add_flag("--no-render", o->no_render, "Skip the MuJoCo renders");
   cmd->add_flag("--no-plots", o->no_plots, "Skip the matplotlib plots");
+  cmd->add_flag("--no-replay", o->no_replay, "Skip the browser replays (replay*.html)");
   cmd->callback([o] { run_sim(*o); });
 }
 

@@ -48,4 +48,25 @@ void Operator::apply(double t, Plant& plant) const {
   }
 }
 
+void Operator::force_on_robot(double t, const Plant& plant, Vector3& point, Vector3& force) const {
+  point.setZero();
+  force.setZero();
+  double largest = 0.0;
+  const auto add = [&](const Vector3& p, const Vector3& f) {
+    force += f;
+    if (f.norm() > largest) {
+      largest = f.norm();
+      point = p;
+    }
+  };
+  if (mode_ == OperatorMode::external_force) {
+    const Vector3 p = plant.gripper_pose().position;
+    add(p, d_.stiffness * (gripper_start_ + offset(t) - p) - d_.damping * plant.gripper_velocity());
+  }
+  if (d_.push && t >= d_.push_start_s) {
+    const double shape = std::sin(2 * M_PI * (t - d_.push_start_s) / d_.push_period_s);
+    add(plant.body_position(push_body_), shape * d_.push_force);
+  }
+}
+
 }  // namespace reldyn::sim

@@ -3,6 +3,7 @@
 #include <mujoco/mujoco.h>
 
 #include "reldyn/core/error.hpp"
+#include "reldyn/plant/scene_geometry.hpp"
 
 namespace reldyn::sim {
 
@@ -31,6 +32,17 @@ XMLElement* arm_body(Scene& scene, const char* prefix, const std::string& link) 
 }
 
 const char* kNoCollision[] = {"contype", "conaffinity"};
+
+// The colour of an imported arm geom: its arm's (by the body's name prefix).
+std::string arm_rgba(const XMLElement* geom) {
+  const XMLElement* body = geom->Parent() ? geom->Parent()->ToElement() : nullptr;
+  const char* name = body ? body->Attribute("name") : nullptr;
+  const std::string n = name ? name : "";
+  const bool a = n.rfind(kCombinedPrefixA, 0) == 0, b = n.rfind(kCombinedPrefixB, 0) == 0;
+  if (!a && !b) return "0.85 0.45 0.1 1";
+  const std::array<double, 3>& c = a ? kArmColorA : kArmColorB;
+  return fmt(c[0]) + " " + fmt(c[1]) + " " + fmt(c[2]) + " 1";
+}
 
 XMLElement* visual(Scene& s, XMLElement* parent, mjcf::Attributes attributes) {
   XMLElement* g = add(s.doc, parent, "geom", attributes);
@@ -66,11 +78,11 @@ void set_physics(const PlantOptions& o, const Vector3& gravity, Scene& s) {
   XMLElement* visual_options = mjcf::child(s.doc, s.root, "visual");
   add(s.doc, visual_options, "global", {{"offwidth", "1280"}, {"offheight", "720"}});
   add(s.doc, visual_options, "quality", {{"shadowsize", "2048"}});
-  // Arm geoms never collide (only the sponge and the task surfaces do).
+  // Arm geoms never collide (only the sponge and the task surfaces do); each arm in its colour.
   mjcf::for_each(s.world, "geom", [](XMLElement* g) {
     for (const char* a : kNoCollision) g->SetAttribute(a, 0);
     if (!g->Attribute("group")) g->SetAttribute("group", 1);
-    if (!g->Attribute("rgba")) g->SetAttribute("rgba", "0.85 0.45 0.1 1");
+    if (!g->Attribute("rgba")) g->SetAttribute("rgba", arm_rgba(g).c_str());
   });
 }
 

@@ -15,6 +15,7 @@
 #include "reldyn/experiment/run_statistics.hpp"
 #include "reldyn/plant/sensors.hpp"
 #include "reldyn/experiment/task_targets.hpp"
+#include "replay_recorder.hpp"
 #include "sequenced_task.hpp"
 #include "reldyn/experiment/tick.hpp"
 
@@ -163,6 +164,7 @@ RunResult run_scenario_run(const Scenario& scenario, const RunSpec& run, const R
   std::optional<SequencedTask> task;
   if (s.vision.enabled) task.emplace(s, run, plant, controller, setup.arm_A.base_in_world, q0);
   Frames frames(plant, options, s, run.name);
+  ReplayRecorder replay(options.replay_data, plant, s, run, axis);
 
   const int decimation = static_cast<int>(std::lround(1.0 / (run.rate_hz * s.plant.timestep)));
   const long steps = static_cast<long>(std::lround(s.duration_s / s.plant.timestep));
@@ -195,6 +197,9 @@ RunResult run_scenario_run(const Scenario& scenario, const RunSpec& run, const R
         fill_tick(plant, m, controller.data(), target, axis, tick);
         tick.phase = task ? static_cast<int>(task->sequencer().phase()) : -1;
         statistics.add(tick, controller.data(), config.torque_limit);
+        const auto replay_start = Clock::now();
+        replay.at(tick, plant, controller.data(), target, person ? &*person : nullptr, task_t);
+        wall_excluded += seconds_since(replay_start);
         if (!((tick.p_rel - target.position).norm() <= 0.5)) throw Error("relative position error above 0.5 m");
       } catch (const Error& e) {
         res.diverged = true;
@@ -217,6 +222,7 @@ RunResult run_scenario_run(const Scenario& scenario, const RunSpec& run, const R
   res.realtime_factor = plant.time() / std::max(res.wall_s, 1e-9);
   statistics.finish(res);
   if (task) task->finish(res, options.render_dir, run.name);
+  replay.finish(res);
   if (options.log) options.log->end();
   if (frames.renderer) frames.renderer->finish();
   if (options.progress) options.progress(1.0);

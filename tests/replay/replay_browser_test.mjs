@@ -5,9 +5,10 @@
 //   node tests/replay/replay_browser_test.mjs DIR [--expected FILE.json]
 //        [--a-tip X,Y,Z --b-tip X,Y,Z] [--t 5] [--tol 0.001] [--status ok|failed]
 //        [--slider-t T] [--chromium /usr/bin/chromium] [--web DIR] [--screenshot FILE.png]
-//        [--timeout 120]
+//        [--page replay.html] [--timeout 120]
 //
-// Checks, in order: the page loads from file://DIR/replay.html?t=T&probe=1 with no console error,
+// Checks, in order: the page (DIR/replay.html, or --page, e.g. replay_<run>.html) and the scripts
+// it loads exist; it loads from file://DIR/PAGE?t=T&probe=1 with no console error,
 // no page error, no failed load and no request other than file:/data:; it opens paused at t = T;
 // #probe holds {"t", "A_tip", "B_tip", ...} with the tips as drawn within --tol (m) of the
 // expected positions; the status banner says ok / failed as expected (if given); a screenshot at
@@ -27,7 +28,7 @@ const here = dirname(fileURLToPath(import.meta.url));
 const PREFIX = 'replay browser test:';
 
 function usage(msg) {
-  console.log(`${PREFIX} FAIL: ${msg} (usage: node replay_browser_test.mjs DIR [--expected FILE.json] [--a-tip X,Y,Z --b-tip X,Y,Z] [--t 5] [--tol 0.001] [--status ok|failed] [--slider-t T] [--chromium PATH] [--web DIR] [--screenshot FILE.png] [--timeout S])`);
+  console.log(`${PREFIX} FAIL: ${msg} (usage: node replay_browser_test.mjs DIR [--expected FILE.json] [--a-tip X,Y,Z --b-tip X,Y,Z] [--t 5] [--tol 0.001] [--status ok|failed] [--slider-t T] [--chromium PATH] [--web DIR] [--screenshot FILE.png] [--page PAGE.html] [--timeout S])`);
   process.exit(2);
 }
 
@@ -55,6 +56,7 @@ function parseArgs(argv) {
     else if (a === '--chromium') o.chromium = next();
     else if (a === '--web') o.web = next();
     else if (a === '--screenshot') o.screenshot = next();
+    else if (a === '--page') o.page = next();
     else if (a === '--timeout') o.timeout = Number(next());
     else if (a === '-h' || a === '--help') usage('help');
     else if (a.startsWith('--')) usage(`unknown option ${a}`);
@@ -81,6 +83,7 @@ function parseArgs(argv) {
   o.t = o.t === undefined ? 5 : o.t;
   o.tol = o.tol === undefined ? 0.001 : o.tol;
   o.timeout = o.timeout === undefined ? 120 : o.timeout;
+  o.page = o.page || 'replay.html';
   if (!Number.isFinite(o.t) || !Number.isFinite(o.tol) || !(o.timeout > 0)) usage('--t, --tol and --timeout take numbers');
   if (o.status !== undefined && o.status !== 'ok' && o.status !== 'failed') usage('--status is ok or failed');
   o.chromium = o.chromium || process.env.CHROMIUM || '/usr/bin/chromium';
@@ -149,8 +152,12 @@ const dist3 = (a, b) => Math.hypot(a[0] - b[0], a[1] - b[1], a[2] - b[2]);
 
 async function main() {
   const o = parseArgs(process.argv.slice(2));
-  const html = join(o.dir, 'replay.html');
-  for (const f of ['replay.html', 'replay.js', 'replay_data.js']) {
+  const html = join(o.dir, o.page);
+  if (!existsSync(html)) throw new Error(`${html} does not exist`);
+  // the page's scripts (replay_data.js or replay_<run>_data.js, and replay.js) beside it
+  const scripts = [...readFileSync(html, 'utf8').matchAll(/<script src="([^"]+)"/g)].map((m) => m[1]);
+  if (!scripts.includes('replay.js')) throw new Error(`${html} does not load replay.js`);
+  for (const f of scripts) {
     if (!existsSync(join(o.dir, f))) throw new Error(`${join(o.dir, f)} does not exist`);
   }
   if (!existsSync(o.chromium)) throw new Error(`no Chromium at ${o.chromium} (apt-get install chromium, or --chromium PATH)`);

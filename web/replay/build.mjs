@@ -1,12 +1,13 @@
 // Builds the replay viewer: src/main.js -> dist/replay.js (one minified IIFE, CSS inlined),
-// replay.html -> dist/replay.html. Run from web/: `npm ci && npm run build`.
+// replay.html -> dist/replay.html. Run from web/: `npm ci && npm run build`; with an argument,
+// into that folder instead of dist/ (CMake: build/share/reldyn/replay).
 import { build } from 'esbuild';
 import { copyFileSync, mkdirSync, readFileSync, statSync } from 'node:fs';
-import { dirname, join } from 'node:path';
+import { dirname, join, resolve } from 'node:path';
 import { fileURLToPath } from 'node:url';
 
 const here = dirname(fileURLToPath(import.meta.url));
-const dist = join(here, 'dist');
+const dist = process.argv[2] ? resolve(process.argv[2]) : join(here, 'dist');
 mkdirSync(dist, { recursive: true });
 const pkg = (name) => JSON.parse(readFileSync(join(here, '..', 'node_modules', name, 'package.json'), 'utf8')).version;
 
@@ -25,4 +26,4 @@ await build({
 });
 copyFileSync(join(here, 'replay.html'), join(dist, 'replay.html'));
 const kb = (f) => (statSync(join(dist, f)).size / 1024).toFixed(0);
-console.log(`built replay/dist/replay.js (${kb('replay.js')} KiB), replay/dist/replay.html`);
+console.log(`built ${join(dist, 'replay.js')} (${kb('replay.js')} KiB), ${join(dist, 'replay.html')}`);

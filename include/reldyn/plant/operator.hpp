@@ -17,6 +17,9 @@ class Operator {
   void command(double t, AbsoluteTarget& target) const;
   // External-force mode and the push: forces on the plant for the next step.
   void apply(double t, Plant& plant) const;
+  // The force apply(t) puts on the robot now (the hand's and the push's resultant, at the point
+  // of the larger), for drawing it; zero without one.
+  void force_on_robot(double t, const Plant& plant, Vector3& point, Vector3& force) const;
 
  private:
   Vector3 offset(double t) const;    // the attractor's displacement from the start (world)

@@ -23,6 +23,7 @@ struct RunOptions {
   std::string render_dir;            ///< empty: no renders
   int snapshots = 6;                 ///< rendered PNG snapshots (and one strip) per run
   double video_fps = 0.0;            ///< > 0: also an MP4 at this frame rate
+  std::string replay_data;           ///< the browser replay's replay_data.js (docs/replay.md); empty: none
   std::function<void(double)> progress;  ///< fraction of this run done
 };
 
