@@ -22,11 +22,11 @@ test: build
 
 # Both experiments of the paper in the MuJoCo plant (docs/control.md), Experiment 1 with a UR5 as
 # the tool arm, and Experiment 1 as the paper ran it, from the camera to the wiping
-# (docs/vision.md): metrics, logs, plots, renders per scenario under results/.
+# (docs/vision.md): metrics, logs, plots, renders and browser replays per scenario under results/.
 SCENARIOS = chain_cleaning cabinet_doors chain_cleaning_lwr4_ur5 chain_cleaning_vision
 run: build
 	@for s in $(SCENARIOS); do $(BUILD)/bin/reldyn sim scenarios/$$s.yaml --out results/$$s || exit 1; done
-	@echo "plots and renders: results/<scenario>/plots/, results/<scenario>/render/"
+	@echo "plots and renders: results/<scenario>/plots/, results/<scenario>/render/; 3D replays: results/<scenario>/replay.html"
 
 # The evidence behind docs/drive-train.md and docs/paper-reexamined.md: the drive-train robustness
 # grids of our configuration and the paper configuration's stability maps (1,224 cases; an

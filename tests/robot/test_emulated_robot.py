@@ -170,6 +170,18 @@ def test_experiment1_matches_the_in_process_simulation(tmp_path, session):
         assert a["cycles"] >= 0.9 * TASK_S / CYCLE_S
         assert a["lost"] == 0 and a["late"] == 0
         assert a["answer_latency_ms"]["p99"] < 1000 * CYCLE_S
+    # The robot's log replays in the browser (docs/replay.md; the browser test: tests/replay), if
+    # reldyn was built with the replay's viewer.
+    if not (Path(CLI).resolve().parents[1] / "share" / "reldyn" / "replay" / "replay.js").exists():
+        return
+    r = subprocess.run([CLI, "replay", str(tmp_path / "robot_log.csv"), "--setup", str(ROOT / "models" / "dual_lwr4.yaml"),
+                        "--out", str(tmp_path / "replay")], capture_output=True, text=True, timeout=120)
+    assert r.returncode == 0, r.stderr
+    text = (tmp_path / "replay" / "replay_data.js").read_text()
+    data = json.loads(text[text.index("{"):].rstrip().rstrip(";"))
+    assert data["source"] == "robot"
+    assert data["frames"]["t"][-1] - data["frames"]["t"][0] >= 0.9 * TASK_S
+    assert len(data["plots"]["t"]) >= 2 * 0.9 * TASK_S / CYCLE_S  # every row: both arms' answers
 
 
 def test_five_percent_loss_keeps_running_and_is_counted(session):
