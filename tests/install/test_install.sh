@@ -25,7 +25,7 @@ if [ -n "$package" ]; then
   /usr/bin/python3 -m reldyn.sweep --help | grep -q -- --scheduler
 fi
 # The install stands alone: the installed CLI runs a scenario from share/reldyn and writes
-# metrics, plots and renders with the source and build trees out of reach (hidden under empty
+# metrics, plots, renders and its replay with the source and build trees out of reach (hidden under empty
 # folders in a mount namespace of its own, where the system allows one; else from a copy of the
 # prefix, relocated).
 standalone() {
@@ -36,9 +36,14 @@ standalone() {
   grep -q '"force_mean_N"' "$out/metrics.json"
   ls "$out"/plots/*.png > /dev/null
   ls "$out"/render/*.png > /dev/null
+  if [ "$expect_replay" = 1 ]; then ls "$out"/replay.html "$out"/replay.js "$out"/replay_default_125hz_none_data.js > /dev/null; fi
   if grep -q "warning" "$out.log"; then cat "$out.log"; return 1; fi
 }
 export -f standalone
+# A build with the replay's viewer installs it: the stand-alone run writes its replay.
+expect_replay=0
+if [ -f "$build/share/reldyn/replay/replay.js" ]; then expect_replay=1; fi
+export expect_replay
 if unshare -m --propagation private true 2> /dev/null; then
   unshare -m --propagation private bash -c "mount -t tmpfs none '$(cd "$build" && pwd)' && mount -t tmpfs none '$source' &&
     test ! -e '$source/CMakeLists.txt' && standalone '$prefix' '$work/standalone'"
