@@ -1,7 +1,9 @@
 // `reldyn sim SCENARIO.yaml --out DIR [--video] [--run NAME]... [--duration S]`: runs a scenario's
 // runs in the MuJoCo plant and writes DIR/metrics.json, DIR/log_<run>.csv (DIR/log.csv is the
-// first run's), DIR/plots/*.png (python/reldyn_plots/run.py) and DIR/render/*.png. Runs already
-// in DIR's metrics.json (an earlier --run) are kept, a run of the same name replaced.
+// first run's), DIR/plots/*.png (python/reldyn_plots/run.py), DIR/render/*.png and the browser
+// replays DIR/replay_<run>.html + replay_<run>_data.js + replay.js (DIR/replay.html is the first
+// run's; docs/replay.md). Runs already in DIR's metrics.json (an earlier --run) are kept, a run of
+// the same name replaced.
 #include <unistd.h>
 
 #include <cstdio>
@@ -25,7 +27,7 @@ struct SimOptions {
   std::string scenario, out;
   std::vector<std::string> runs;
   double duration = 0.0;
-  bool video = false, no_render = false, no_plots = false;
+  bool video = false, no_render = false, no_plots = false, no_replay = false;
   int snapshots = 6;
 };
 
@@ -98,6 +100,11 @@ void run_sim(const SimOptions& o) {
   if (render) create_output_dir(out / "render");
   if (!duration_note.empty()) std::fprintf(stderr, "reldyn: warning: %s\n", duration_note.c_str());
   const bool tty = isatty(fileno(stderr));
+  const bool replay = !o.no_replay && replay_viewer_available();
+  if (!o.no_replay && !replay) {
+    std::fprintf(stderr, "reldyn: warning: the replay viewer is not installed (%s is missing: reldyn was built without node "
+                 "and web/node_modules, docs/replay.md), no replay written\n", (share_dir() / "replay" / "replay.js").c_str());
+  }
   std::vector<experiment::RunResult> results;
   for (std::size_t i = 0; i < s.runs.size(); ++i) {
     const experiment::RunSpec& spec = s.runs[i];
@@ -108,6 +115,8 @@ void run_sim(const SimOptions& o) {
     ro.render_dir = render ? (out / "render").string() : "";
     ro.snapshots = o.snapshots;
     ro.video_fps = o.video ? 25.0 : 0.0;
+    const std::string replay_data = "replay_" + spec.name + "_data.js";
+    if (replay) ro.replay_data = (out / replay_data).string();
     const std::string label = "[" + std::to_string(i + 1) + "/" + std::to_string(s.runs.size()) + "] " + spec.name;
     if (tty) ro.progress = [label](double f) { progress_bar(label, f); };
     results.push_back(sim::run_scenario_run(s, spec, ro));
@@ -118,6 +127,10 @@ void run_sim(const SimOptions& o) {
     if (runs.front()["name"] == spec.name) write_file(out / "log.csv", file_text(log_path));
     const nlohmann::json metrics = {{"scenario", s.name}, {"scenario_file", o.scenario}, {"runs", runs}};
     write_file(out / "metrics.json", metrics.dump(2) + "\n");
+    if (replay) {
+      install_replay_page(out, "replay_" + spec.name + ".html", replay_data);
+      if (runs.front()["name"] == spec.name) install_replay_page(out, "replay.html", replay_data);
+    }
   }
   std::printf("%s\n", experiment::summary_header(36).c_str());
   for (const experiment::RunResult& r : results) std::printf("%s\n", experiment::summary_row(s, r, 36).c_str());
@@ -126,6 +139,7 @@ void run_sim(const SimOptions& o) {
   if (!o.no_plots) plot("run", out);  // prints "plots: DIR (N files)"
   std::printf("metrics: %s\n", (out / "metrics.json").c_str());
   if (render) std::printf("renders: %s\n", (out / "render").c_str());
+  if (replay) std::printf("replay:  %s (one per run: %s)\n", (out / "replay.html").c_str(), (out / "replay_<run>.html").c_str());
 }
 
 }  // namespace
@@ -141,6 +155,7 @@ void add_sim_command(CLI::App& app) {
   cmd->add_flag("--video", o->video, "Also write an MP4 per run (ffmpeg), DIR/render/<run>.mp4");
   cmd->add_flag("--no-render", o->no_render, "Skip the MuJoCo renders");
   cmd->add_flag("--no-plots", o->no_plots, "Skip the matplotlib plots");
+  cmd->add_flag("--no-replay", o->no_replay, "Skip the browser replays (replay*.html)");
   cmd->callback([o] { run_sim(*o); });
 }
 
