@@ -26,9 +26,19 @@ def outside(x, lo, hi):
     return max(0.0, lo - x, x - hi)
 
 
+def mean(case):
+    """The case's mean force; a diverged case has none (null) and counts as 0 N beside its
+    10-point penalty, which dominates."""
+    return case["force_mean_N"] if case["force_mean_N"] is not None else 0.0
+
+
 def distance(e1, jr, jp):
-    return (abs(e1["force_mean_N"] - 5.0) + 10 * e1["diverged"] + outside(jr["force_mean_N"], -11, 0) + 10 * jr["diverged"]
-            + outside(jp["force_mean_N"], -5, 2) + 10 * jp["diverged"] + 3 * (jp["contact_fraction"] >= 0.98))
+    return (abs(mean(e1) - 5.0) + 10 * e1["diverged"] + outside(mean(jr), -11, 0) + 10 * jr["diverged"]
+            + outside(mean(jp), -5, 2) + 10 * jp["diverged"] + 3 * (jp["contact_fraction"] >= 0.98))
+
+
+def number(x, scale=1.0):
+    return "   null" if x is None else "%7.2f" % (scale * x)
 
 
 def summary(results):
@@ -47,9 +57,9 @@ def closest(results, kind, n=5):
     print("\nclosest plants, %s (distance, plant: Exp. 1 | J_R | J'_R)" % kind)
     for d, k in ranked[:n]:
         a, b, c = e1[k], jr[k], jp[k]
-        print("%5.1f %-46s %5.2f N c %.2f pos %5.1f mm | %6.2f N c %.2f | %6.2f N c %.2f" % (
-            d, k, a["force_mean_N"], a["contact_fraction"], 1000 * a["position_rms_error_m"], b["force_mean_N"],
-            b["contact_fraction"], c["force_mean_N"], c["contact_fraction"]))
+        print("%5.1f %-46s %s N c %.2f pos %s mm | %s N c %.2f | %s N c %.2f" % (
+            d, k, number(a["force_mean_N"]), a["contact_fraction"], number(a["position_rms_error_m"], 1000),
+            number(b["force_mean_N"]), b["contact_fraction"], number(c["force_mean_N"]), c["contact_fraction"]))
     stable_5 = [k for k, c in e1.items() if not c["diverged"] and c["contact_fraction"] >= 0.9 and 4.0 <= c["force_mean_N"] <= 7.5]
     print("Exp. 1 plants with contact >= 90 %% and a mean force in [4, 7.5] N: %d" % len(stable_5))
 
