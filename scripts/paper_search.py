@@ -34,7 +34,7 @@ def mean(case):
 
 def distance(e1, jr, jp):
     return (abs(mean(e1) - 5.0) + 10 * e1["diverged"] + outside(mean(jr), -11, 0) + 10 * jr["diverged"]
-            + outside(mean(jp), -5, 2) + 10 * jp["diverged"] + 3 * (jp["contact_fraction"] >= 0.98))
+            + outside(mean(jp), -5, 2) + 10 * jp["diverged"] + 3 * ((jp["contact_fraction"] or 0.0) >= 0.98))
 
 
 def number(x, scale=1.0):
@@ -57,9 +57,10 @@ def closest(results, kind, n=5):
     print("\nclosest plants, %s (distance, plant: Exp. 1 | J_R | J'_R)" % kind)
     for d, k in ranked[:n]:
         a, b, c = e1[k], jr[k], jp[k]
-        print("%5.1f %-46s %s N c %.2f pos %s mm | %s N c %.2f | %s N c %.2f" % (
-            d, k, number(a["force_mean_N"]), a["contact_fraction"], number(a["position_rms_error_m"], 1000),
-            number(b["force_mean_N"]), b["contact_fraction"], number(c["force_mean_N"]), c["contact_fraction"]))
+        print("%5.1f %-46s %s N c %s pos %s mm | %s N c %s | %s N c %s" % (
+            d, k, number(a["force_mean_N"]), number(a["contact_fraction"]), number(a["position_rms_error_m"], 1000),
+            number(b["force_mean_N"]), number(b["contact_fraction"]), number(c["force_mean_N"]),
+            number(c["contact_fraction"])))
     stable_5 = [k for k, c in e1.items() if not c["diverged"] and c["contact_fraction"] >= 0.9 and 4.0 <= c["force_mean_N"] <= 7.5]
     print("Exp. 1 plants with contact >= 90 %% and a mean force in [4, 7.5] N: %d" % len(stable_5))
 
