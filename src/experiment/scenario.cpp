@@ -2,6 +2,7 @@
 #include "reldyn/experiment/scenario.hpp"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstdio>
 #include <set>
@@ -319,6 +320,16 @@ void check_drive(const Reader& r, const Scenario& s) {
   }
 }
 
+// The targets' keys, one table: the loader, its key check and the rate check read it.
+constexpr std::array<std::pair<const char*, RateLimit RunTargets::*>, 6> kTargetKeys{{
+    {"force_mean_error_max_N", &RunTargets::force_mean_error_max_N},
+    {"force_rms_error_max_N", &RunTargets::force_rms_error_max_N},
+    {"contact_fraction_min", &RunTargets::contact_fraction_min},
+    {"position_rms_error_max_m", &RunTargets::position_rms_error_max_m},
+    {"reference_travel_min_m", &RunTargets::reference_travel_min_m},
+    {"contact_onset_peak_max_N", &RunTargets::contact_onset_peak_max_N},
+}};
+
 // A target's limit: a number, or a mapping of control rates to numbers.
 RateLimit read_limit(const Reader& r, const YAML::Node& n, const std::string& key, bool fraction) {
   RateLimit limit;
@@ -340,16 +351,14 @@ RateLimit read_limit(const Reader& r, const YAML::Node& n, const std::string& ke
 }
 
 void read_targets(const Reader& r, const YAML::Node& t, Scenario& s) {
-  r.keys(t, "targets", {"force_mean_error_max_N", "force_rms_error_max_N", "contact_fraction_min",
-                        "position_rms_error_max_m", "reference_travel_min_m", "contact_onset_peak_max_N"});
+  std::set<std::string> allowed;
+  for (const auto& [name, member] : kTargetKeys) allowed.insert(name);
+  r.keys(t, "targets", allowed);
   RunTargets& o = s.targets;
-  for (auto [name, limit] : {std::pair{"force_mean_error_max_N", &o.force_mean_error_max_N},
-                             std::pair{"force_rms_error_max_N", &o.force_rms_error_max_N},
-                             std::pair{"contact_fraction_min", &o.contact_fraction_min},
-                             std::pair{"position_rms_error_max_m", &o.position_rms_error_max_m},
-                             std::pair{"reference_travel_min_m", &o.reference_travel_min_m},
-                             std::pair{"contact_onset_peak_max_N", &o.contact_onset_peak_max_N}}) {
-    if (t[name]) *limit = read_limit(r, t[name], std::string("targets.") + name, limit == &o.contact_fraction_min);
+  for (const auto& [name, member] : kTargetKeys) {
+    if (t[name]) {
+      o.*member = read_limit(r, t[name], std::string("targets.") + name, member == &RunTargets::contact_fraction_min);
+    }
   }
   if (o.contact_onset_peak_max_N.given() && !s.vision.enabled) {
     r.fail("targets.contact_onset_peak_max_N", "applies to a task sequence only (the scenario has no 'sequence')");
@@ -451,14 +460,9 @@ double RateLimit::at(double rate_hz) const {
 }
 
 void check_target_rates(const Scenario& s, double rate_hz, const std::string& what) {
-  const RunTargets& o = s.targets;
-  for (auto [name, limit] : {std::pair{"force_mean_error_max_N", &o.force_mean_error_max_N},
-                             std::pair{"force_rms_error_max_N", &o.force_rms_error_max_N},
-                             std::pair{"contact_fraction_min", &o.contact_fraction_min},
-                             std::pair{"position_rms_error_max_m", &o.position_rms_error_max_m},
-                             std::pair{"reference_travel_min_m", &o.reference_travel_min_m},
-                             std::pair{"contact_onset_peak_max_N", &o.contact_onset_peak_max_N}}) {
-    if (limit->given() && std::isnan(limit->at(rate_hz))) {
+  for (const auto& [name, member] : kTargetKeys) {
+    const RateLimit& limit = s.targets.*member;
+    if (limit.given() && std::isnan(limit.at(rate_hz))) {
       char rate[32];
       std::snprintf(rate, sizeof rate, "%g", rate_hz);
       throw Error(s.path + ": 'targets." + name + "' has no limit for " + rate + " Hz (" + what + ")");

@@ -9,24 +9,13 @@ from pathlib import Path
 
 import pytest
 
-ROOT = Path(__file__).resolve().parents[2]
-CLI = os.environ.get("RELDYN_CLI", str(ROOT / "build" / "bin" / "reldyn"))
+from cli_support import CLI, ROOT, expect_error, run  # noqa: E402
 ROBOT_CLI = str(Path(CLI).with_name("reldyn-robot"))
 NO_OUTPUT = ["--no-render", "--no-plots"]
 
 
-def run(*args, cwd=ROOT):
-    return subprocess.run([CLI, *map(str, args)], cwd=cwd, capture_output=True, text=True, timeout=120)
 
 
-def expect_error(r, *parts):
-    assert r.returncode == 2, (r.returncode, r.stdout, r.stderr)
-    lines = r.stderr.strip().splitlines()
-    assert len(lines) == 1 and lines[0].startswith("reldyn: error: "), r.stderr
-    for p in parts:
-        assert p in lines[0], (p, lines[0])
-    assert "::" not in lines[0], lines[0]
-    return lines[0]
 
 
 def scenario(tmp_path, name="chain_cleaning.yaml", changes=(), short=True):

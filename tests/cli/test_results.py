@@ -9,21 +9,12 @@ from pathlib import Path
 
 import pytest
 
-ROOT = Path(__file__).resolve().parents[2]
-CLI = os.environ.get("RELDYN_CLI", str(ROOT / "build" / "bin" / "reldyn"))
+from cli_support import CLI, ROOT, expect_error, run  # noqa: E402
 SETUP = ROOT / "models" / "dual_lwr4.yaml"
 
 
-def run(*args, cwd=ROOT):
-    return subprocess.run([CLI, *map(str, args)], cwd=cwd, capture_output=True, text=True, timeout=300)
 
 
-def expect_error(r, *parts):
-    assert r.returncode == 2, (r.returncode, r.stdout, r.stderr)
-    lines = r.stderr.strip().splitlines()
-    assert len(lines) == 1 and lines[0].startswith("reldyn: error: "), r.stderr
-    for p in parts:
-        assert p in lines[0], (p, lines[0])
 
 
 def metrics(out):
