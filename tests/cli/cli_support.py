@@ -12,10 +12,11 @@ def run(*args, cwd=ROOT, timeout=300):
 
 
 def expect_error(r, *parts):
-    """Status 2 and one `reldyn: error:` line holding every part, and no C++ name."""
+    """Status 2 and one `reldyn: error:` line holding every part, and no C++ name; returns the line."""
     assert r.returncode == 2, (r.returncode, r.stdout, r.stderr)
     lines = r.stderr.strip().splitlines()
     assert len(lines) == 1 and lines[0].startswith("reldyn: error: "), r.stderr
     for p in parts:
         assert p in lines[0], (p, lines[0])
     assert "::" not in lines[0], lines[0]
+    return lines[0]
