@@ -19,7 +19,10 @@ import time
 from pathlib import Path
 
 import pytest
+
 import yaml
+
+from robot_support import free_udp_ports  # noqa: E402
 
 ROOT = Path(__file__).resolve().parents[2]
 CLI = os.environ.get("RELDYN_CLI", str(ROOT / "build" / "bin" / "reldyn"))
@@ -32,16 +35,6 @@ RAMP_DOWN_S = 0.5
 # reach (the example's 3 cycles and 20 ms are the lab's).
 MAX_AGE_CYCLES = 10
 MAX_FT_AGE_S = 0.1
-
-
-def free_udp_ports(n):
-    sockets = [socket.socket(socket.AF_INET, socket.SOCK_DGRAM) for _ in range(n)]
-    for s in sockets:
-        s.bind(("127.0.0.1", 0))
-    ports = [s.getsockname()[1] for s in sockets]
-    for s in sockets:
-        s.close()
-    return ports
 
 
 def drive_scenario(tmp_path):

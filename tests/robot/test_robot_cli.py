@@ -13,20 +13,12 @@ from pathlib import Path
 import pytest
 import yaml
 
+from robot_support import free_udp_ports  # noqa: E402
+
 ROOT = Path(__file__).resolve().parents[2]
 CLIS = {"reldyn robot": [os.environ.get("RELDYN_CLI", str(ROOT / "build" / "bin" / "reldyn")), "robot"],
         "reldyn-robot": [os.environ.get("RELDYN_ROBOT_CLI", str(ROOT / "build" / "bin" / "reldyn-robot"))]}
 EXAMPLE = ROOT / "examples" / "robot" / "chain_cleaning_emulated.yaml"
-
-
-def free_udp_ports(n):
-    sockets = [socket.socket(socket.AF_INET, socket.SOCK_DGRAM) for _ in range(n)]
-    for s in sockets:
-        s.bind(("127.0.0.1", 0))
-    ports = [s.getsockname()[1] for s in sockets]
-    for s in sockets:
-        s.close()
-    return ports
 
 
 def silent_config(tmp_path):
