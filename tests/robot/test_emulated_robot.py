@@ -19,7 +19,6 @@ import time
 from pathlib import Path
 
 import pytest
-
 import yaml
 
 from robot_support import free_udp_ports  # noqa: E402
