@@ -161,6 +161,28 @@ TEST(Runner, ChainCleaningWithAUr5HoldsTheForce) {
   EXPECT_LT(r.position_rms_error, 0.005);
 }
 
+// Experiment 1 at 1 kHz on the softest gears of issue #27's range (joint stiffness × 0.3, the
+// sweeps' nominal friction): with K_v 126 the relative task's damping fed the drives' 21 Hz mode
+// and the torques were at a limit in 39 % of these 2.5 s (docs/drive-train.md, soft joints).
+TEST(Runner, ChainCleaningAt1kHzHoldsOnSoftJoints) {
+  experiment::Scenario s = experiment::load_scenario(testing::source_path("scenarios/chain_cleaning.yaml"));
+  s.plant.viscous = 0.5;
+  s.plant.coulomb = 0.3;
+  s.plant.drive_scale.joint_stiffness = 0.3;
+  experiment::set_duration(s, 2.5);
+  s.settle_s = 1.5;
+  sim::RunOptions o;
+  o.snapshots = 0;
+  const experiment::RunResult r = sim::run_scenario_run(s, experiment::find_run(s, "default_1khz_1000hz_none"), o);
+  EXPECT_FALSE(r.diverged) << r.failure;
+  EXPECT_TRUE(r.stable) << r.unstable_reason;
+  EXPECT_LT(r.saturated_fraction, 0.01);
+  EXPECT_NEAR(r.force_mean, 10.0, 0.5);
+  EXPECT_LT(r.force_rms_error, 1.0);
+  EXPECT_GE(r.contact_fraction, 0.99);
+  EXPECT_LT(r.position_rms_error, 0.005);
+}
+
 // The plant reports the F/T in PlantOptions::sensor_frame: the same wrench, about that frame's
 // origin, whichever frame of the tool the controller reads it in. At rest in free air it is the
 // tool's weight (0.18 kg), and moving the frame 0.07 m out to the contact surface adds p × f.
