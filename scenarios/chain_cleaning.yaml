@@ -56,10 +56,10 @@ configurations:
     yield_damping: 50     # N·s/m
   # Ours at 1 kHz (per-rate gains): the same law with 5× stiffer relative motion axes
   # (ω = 63 rad/s; ωT = 0.063 at 1 kHz, 0.5 at 125 Hz would be too close to the sampling
-  # limit), damped below critical (ζ = 0.47): the relative task's damping acts on the links
+  # limit), damped below critical (ζ = 0.40): the relative task's damping acts on the links
   # through the gear springs and, at ζ = 1, fed the drives' own mode on soft gears. The error
   # from sponge friction on the light axes scales with 1/K_p. The link-only model
-  # (model_drive_inertia: none): with 2 cycles of delay these gains tolerate a model 9.5× too
+  # (model_drive_inertia: none): with 2 cycles of delay these gains tolerate a model 11× too
   # heavy (scripts/sampled_loop.py), and the nominal rotors make the wrists' model 13×
   # heavier than a rotorless plant's (docs/drive-train.md); too light a model only costs stiffness,
   # which these gains can spare.
@@ -70,7 +70,7 @@ configurations:
     ft_bias: true
     model_drive_inertia: none
     kp: [4000, 0, 4000, 4000, 4000, 4000]
-    kv: [60, 0, 60, 60, 60, 60]      # 126 (ζ 1) was unstable on joint stiffness × 0.3 (docs/drive-train.md)
+    kv: [50, 0, 50, 50, 50, 50]      # 126 (ζ 1) was unstable on joint stiffness × 0.3 (docs/drive-train.md)
     kp_force: [0, 0.2, 0, 0, 0, 0]
     ki_force: [0, 5, 0, 0, 0, 0]
     kd_force: [0, 30, 0, 0, 0, 0]
