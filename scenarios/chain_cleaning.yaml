@@ -54,12 +54,13 @@ configurations:
     # forward out of the relative task, and A's pose gives way to a force on its gripper (a hand).
     disturbance_compensation: true
     yield_damping: 50     # N·s/m
-  # Ours at 1 kHz (per-rate gains): the same law with 5× stiffer relative motion axes
-  # (ω = 63 rad/s; ωT = 0.063 at 1 kHz, 0.5 at 125 Hz would be too close to the sampling
-  # limit), damped below critical (ζ = 0.40): the relative task's damping acts on the links
-  # through the gear springs and, at ζ = 1, fed the drives' own mode on soft gears. The error
-  # from sponge friction on the light axes scales with 1/K_p. The link-only model
-  # (model_drive_inertia: none): with 2 cycles of delay these gains tolerate a model 11× too
+  # Ours at 1 kHz (per-rate gains): the same law with 3.75× stiffer relative motion axes
+  # (ω = 55 rad/s, ζ = 0.64; ωT = 0.055 at 1 kHz, 0.5 at 125 Hz would be too close to the
+  # sampling limit). The relative task's damping acts on the links through the gear springs: at
+  # K_v 126 (K_p 4000, ζ = 1) it fed the drives' own mode on soft gears, below ζ ≈ 0.6 Coulomb
+  # friction held a 9 Hz limit cycle (docs/drive-train.md, soft joints at 1 kHz). The error from
+  # sponge friction on the light axes scales with 1/K_p. The link-only model
+  # (model_drive_inertia: none): with 2 cycles of delay these gains tolerate a model 8.4× too
   # heavy (scripts/sampled_loop.py), and the nominal rotors make the wrists' model 13×
   # heavier than a rotorless plant's (docs/drive-train.md); too light a model only costs stiffness,
   # which these gains can spare.
@@ -69,8 +70,8 @@ configurations:
     force_law: unified
     ft_bias: true
     model_drive_inertia: none
-    kp: [4000, 0, 4000, 4000, 4000, 4000]
-    kv: [50, 0, 50, 50, 50, 50]      # 126 (ζ 1) was unstable on joint stiffness × 0.3 (docs/drive-train.md)
+    kp: [3000, 0, 3000, 3000, 3000, 3000]
+    kv: [70, 0, 70, 70, 70, 70]      # at most 70 on soft gears, at least ζ 0.6 against Coulomb friction
     kp_force: [0, 0.2, 0, 0, 0, 0]
     ki_force: [0, 5, 0, 0, 0, 0]
     kd_force: [0, 30, 0, 0, 0, 0]

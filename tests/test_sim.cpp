@@ -162,7 +162,7 @@ TEST(Runner, ChainCleaningWithAUr5HoldsTheForce) {
 }
 
 // Experiment 1 at 1 kHz on the softest gears of issue #27's range (joint stiffness × 0.3, the
-// sweeps' nominal friction): with K_v 126 the relative task's damping fed the drives' 21 Hz mode
+// sweeps' nominal friction): with K_p 4000, K_v 126 the relative task's damping fed the drives' 21 Hz mode
 // and the torques were at a limit in 39 % of these 2.5 s (docs/drive-train.md, soft joints).
 TEST(Runner, ChainCleaningAt1kHzHoldsOnSoftJoints) {
   experiment::Scenario s = experiment::load_scenario(testing::source_path("scenarios/chain_cleaning.yaml"));
