@@ -58,12 +58,15 @@ def test_a_diverged_run_has_null_errors_and_says_when(tmp_path):
 
 def test_a_run_at_the_torque_limits_is_unstable(tmp_path):
     """Experiment 1 at 1 kHz on a plant with 4x the rotor inertia (plant.scale.armature: 4; over
-    20 s: 14 N force RMS, 76 % contact, torques at a limit 28 % of the time, no divergence). The
-    first 1.5 s already clamp the torques in more than 1 % of the cycles: stable false, and the
+    20 s: 14 N force RMS, 76 % contact, torques at a limit 28 % of the time, no divergence), with
+    the earlier 1 kHz gains (K_p 4000, K_v 126: the default's K_p 3000, K_v 70 hold this plant).
+    The first 1.5 s already clamp the torques in more than 1 % of the cycles: stable false, and the
     summary says UNSTABLE and MISSED (the run is not expected to fail). Without the observer's
     disturbance compensation, which holds this plant (1.04 N force RMS over the same 1.5 s)."""
     out = tmp_path / "u"
     scenario = scenario_copy(tmp_path, changes=[("  drive: true ", "  scale: {armature: 4}\n  drive: true "),
+                                                ("    kp: [3000, 0, 3000, 3000, 3000, 3000]\n    kv: [70, 0, 70, 70, 70, 70]",
+                                                 "    kp: [4000, 0, 4000, 4000, 4000, 4000]\n    kv: [126, 0, 126, 126, 126, 126]"),
                                                 ("    disturbance_compensation: true\n    yield_damping: 50\n  # Ours before",
                                                  "    disturbance_compensation: false\n    yield_damping: 50\n  # Ours before")])
     r = run("sim", scenario, "--out", out, "--run", "default_1khz_1000hz_none", "--duration", "1.5", "--no-render",
