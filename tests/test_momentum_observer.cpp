@@ -238,6 +238,33 @@ TEST(MomentumObserver, ATipFixturesForceIsLeftOutAndAForearmBlowIsNot) {
   }
 }
 
+TEST(MomentumObserver, FrictionTheModelCannotResolveIsNotAnExternalTorque) {
+  // F_c tanh(q̇/v) (v = 0.02 rad/s) models Coulomb friction; the true friction is ±F_c in motion and
+  // anything in [−F_c, F_c] at rest, so up to F_c (1 − |tanh(q̇/v)|) of a residual is the model's error.
+  MomentumObserverSettings s;
+  s.coulomb = VectorX::Zero(7);
+  s.coulomb << 2.4, 2.4, 2.4, 2.4, 0.3, 0.3, 0.0;
+  const MomentumObserverModel model(7, s);
+  VectorX dq(7), tau(7);
+  dq << 0.0, 0.0, 0.02, -1.0, 0.0, 0.0, 0.0;
+  tau << 2.0, -3.0, 3.0, 3.0, 0.5, -0.1, 0.05;
+  VectorX expected(7);
+  const double band_at_v = 2.4 * (1.0 - std::tanh(1.0));
+  expected << 0.0,                            // at rest, within the stiction band: no torque
+      -0.6,                                   // beyond it: shrunk by F_c
+      3.0 - band_at_v,                        // at q̇ = v the band is F_c (1 − tanh 1)
+      3.0 - 2.4 * (1.0 - std::tanh(50.0)),    // fast: the model resolves the friction
+      0.2, 0.0,                               // 0.3 N·m at rest
+      0.05;                                   // no Coulomb friction modelled: untouched
+  VectorX out = tau;
+  remove_friction_uncertainty(model, dq, out);
+  EXPECT_LT((out - expected).cwiseAbs().maxCoeff(), 1e-12) << out.transpose();
+  EXPECT_NEAR(out(3), 3.0, 1e-12);
+  VectorX wrong(6);
+  EXPECT_THROW(remove_friction_uncertainty(model, dq, wrong), Error);
+  EXPECT_THROW(remove_friction_uncertainty(model, VectorX::Zero(6), out), Error);
+}
+
 TEST(MomentumObserver, BadInputIsAClearError) {
   MomentumObserverSettings s;
   s.gain = VectorX::Constant(6, 50.0);

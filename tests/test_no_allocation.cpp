@@ -165,7 +165,7 @@ TEST_F(NoAllocation, ObserverCycle) {
   const MomentumObserverModel model_B(nB, settings);
   MomentumObserverData data_A(model_A), data_B(model_B);
   MatrixX stacked = MatrixX::Zero(6, nA);
-  VectorX forces(6);
+  VectorX forces(6), hand(nA);
   const auto step = [&](int i) {
     const bench::CycleInput& in = input(i);
     const VectorX& tau = controller.step(in.q, in.dq, in.ft, in.target, &in.absolute);
@@ -175,7 +175,9 @@ TEST_F(NoAllocation, ObserverCycle) {
     stacked.topRows(3) = controller.arm_A_terms().jacobian.topRows(3);
     stacked.bottomRows(3).leftCols(4) = controller.arm_A_terms().jacobian.topLeftCorner(3, 4);
     contact_forces(stacked, data_A.residual, kContactDamping, forces);
-    return wrench(0) + forces(0) + data_B.residual(0);
+    hand = data_A.residual;
+    remove_friction_uncertainty(model_A, in.dq.head(nA), hand);
+    return wrench(0) + forces(0) + data_B.residual(0) + hand(0);
   };
   expect_no_allocation(step, "observer cycles");
 }

@@ -96,6 +96,20 @@ void observe_external_torques(const MomentumObserverModel& model, const ArmTerms
   ++data.updates;
 }
 
+void remove_friction_uncertainty(const MomentumObserverModel& model, const Eigen::Ref<const VectorX>& dq,
+                                 Eigen::Ref<VectorX> torques) {
+  const int n = model.dof();
+  if (dq.size() != n || torques.size() != n) {
+    throw Error("friction uncertainty: dq and the torques must have the arm's " + std::to_string(n) + " joints");
+  }
+  const VectorX& coulomb = model.settings().coulomb;
+  for (int i = 0; i < n; ++i) {
+    const double band = coulomb(i) * (1.0 - std::abs(std::tanh(dq(i) / kCoulombVelocity)));
+    const double t = torques(i);
+    torques(i) = t > band ? t - band : (t < -band ? t + band : 0.0);
+  }
+}
+
 ResidualLagData::ResidualLagData(const MomentumObserverModel& model)
     : value(VectorX::Zero(model.dof())), previous(VectorX::Zero(model.dof())) {}
 

@@ -78,7 +78,8 @@ ExternalForceEstimate::ExternalForceEstimate(const DualArmSetup& setup, const Hy
       collision_data_A_(collision_A_),
       collision_data_B_(collision_B_),
       inertia_A_(setup.arm_A.dof),
-      solved_A_(VectorX::Zero(setup.arm_A.dof)) {
+      solved_A_(VectorX::Zero(setup.arm_A.dof)),
+      hand_A_(VectorX::Zero(setup.arm_A.dof)) {
   const int nA = setup.arm_A.dof;
   if (!push_link.empty()) {
     ArmSetup chain = setup.arm_A;
@@ -145,8 +146,11 @@ void ExternalForceEstimate::update(const HybridController& controller, const Eig
     contact_jacobian_.bottomRows(3).leftCols(k) = push_terms_.jacobian.topRows(3);
   }
   // The hand's force and the compensated disturbance from what the contact leaves of r as it is
-  // now (the detector's lagged and handle-free torques are its own).
-  const auto hand_A = beyond_contact_.head(nA);
+  // now (the detector's lagged and handle-free torques are its own), less the band the friction
+  // model cannot resolve near rest: stick-slip there is not a hand.
+  hand_A_ = beyond_contact_.head(nA);
+  remove_friction_uncertainty(model_A_, dq.head(nA), hand_A_);
+  const VectorX& hand_A = hand_A_;
   contact_forces(contact_jacobian_, hand_A, kContactDamping, forces_);
   gripper_force_ = forces_.head<3>();
 

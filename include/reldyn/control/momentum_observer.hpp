@@ -89,6 +89,16 @@ void observe_external_torques(const MomentumObserverModel& model, const ArmTerms
                               const Eigen::Ref<const VectorX>& dq, const Eigen::Ref<const VectorX>& tau,
                               MomentumObserverData& data);
 
+/// The torques an observer's residual shows, less what its friction model cannot resolve: the
+/// modelled Coulomb friction's smooth sign F_c tanh(q̇/v) is ±F_c (and anything between at rest)
+/// on the joint, so up to F_c (1 − |tanh(q̇/v)|) of r is that model's error rather than an external
+/// torque. Each joint's torque is shrunk towards 0 by that band (a dead zone), as collision
+/// detection does with friction's uncertainty (Haddadin et al., T-RO 2017, sec. IV); joints
+/// without modelled Coulomb friction are left as they are. dq: the joint velocities the observer
+/// was given. Allocation-free; throws reldyn::Error on a wrong size.
+void remove_friction_uncertainty(const MomentumObserverModel& model, const Eigen::Ref<const VectorX>& dq,
+                                 Eigen::Ref<VectorX> torques);
+
 /// A torque known from another sensor (e.g. a measured tool contact's Jᵀ f, from the F/T
 /// reading) as the residual would show it: the observer's lag, discretised as r's (the mean of
 /// the period's two readings, e^{−K_O T} per joint), 0 at its first reading after reset. Taking

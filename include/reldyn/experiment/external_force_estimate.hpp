@@ -114,6 +114,7 @@ class ExternalForceEstimate {
   Vector3 gripper_force_ = Vector3::Zero();
   Eigen::LLT<MatrixX> inertia_A_;
   VectorX solved_A_;
+  VectorX hand_A_;  // A's torques beyond the contact less the friction model's band
   Vector6 relative_disturbance_ = Vector6::Zero();
 };
 
