@@ -38,6 +38,7 @@ configurations:
     force_law: unified
     ft_bias: true
     model_drive_inertia: 0.5   # half the rotors' nominal apparent inertia (docs/drive-train.md)
+    model_drive_inertia_floor: 0.5  # and at least half the nominal one with an identified model (docs/drive-train.md)
     velocity_estimate: second_order  # q̇ without the backward difference's half-cycle lag (docs/drive-train.md)
     kp: [800, 0, 800, 800, 800, 800]
     kv: [35, 0, 35, 35, 35, 35]      # 45 /s lost the sampled loop's margin to FRI's latency (docs/drive-train.md)

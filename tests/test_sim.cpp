@@ -16,6 +16,7 @@
 #include "reldyn/experiment/run_log.hpp"
 #include "reldyn/experiment/run_statistics.hpp"
 #include "reldyn/experiment/run_targets.hpp"
+#include "reldyn/experiment/controller_configuration.hpp"
 #include "test_support.hpp"
 
 namespace reldyn {
@@ -82,6 +83,43 @@ TEST(Scenario, UnknownKeysAreErrors) {
   } catch (const Error& e) {
     EXPECT_NE(std::string(e.what()).find("settle_x"), std::string::npos) << e.what();
   }
+}
+
+// chain_cleaning's 125 Hz default models half the rotors of its setup, and at least half the
+// nominal ones whatever a model setup says: a model setup with rotors × 0.25 (an identified
+// plant at the range's low end) is raised to the floor, one with rotors × 4 keeps its half.
+TEST(Scenario, DriveInertiaFloorRaisesALightModelSetup) {
+  const DualArmSetup nominal = load_dual_arm_setup(reference_setup());
+  VectorX half_nominal(14);
+  half_nominal << 0.5 * nominal.arm_A.drive.apparent_armature(), 0.5 * nominal.arm_B.drive.apparent_armature();
+  std::ifstream in(reference_setup());
+  const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  const auto armature_of = [&](const std::string& model_setup) {
+    experiment::Scenario s = experiment::load_scenario(source_path("scenarios/chain_cleaning.yaml"));
+    if (!model_setup.empty()) experiment::use_model_setup(s, model_setup);
+    const DualArmSetup setup = experiment::controller_setup(s);
+    const DualArm arms = make_dual_arm(setup, ArmBackend::fast);
+    experiment::RunSpec run;
+    run.configuration = "default";
+    return VectorX(experiment::controller_config(s, run, setup, arms).joint_armature);
+  };
+  const auto scaled_setup = [&](const std::string& rotors, const std::string& name) {
+    std::string t = text;
+    for (const char* urdf : {"lwr4_gripper.urdf", "lwr4_sponge.urdf"}) {
+      t.replace(t.find(std::string("urdf: ") + urdf), 6 + std::string(urdf).size(),
+                "urdf: " + source_path(std::string("models/") + urdf));
+    }
+    const std::string from = "armature: [1.0, 1.0, 0.6, 0.6, 0.3, 0.1, 0.1]";
+    for (std::size_t at = t.find(from); at != std::string::npos; at = t.find(from)) t.replace(at, from.size(), rotors);
+    const std::string path = ::testing::TempDir() + name;
+    std::ofstream(path) << t;
+    return path;
+  };
+  EXPECT_TRUE(armature_of("").isApprox(half_nominal, 1e-12));
+  const VectorX light = armature_of(scaled_setup("armature: [0.25, 0.25, 0.15, 0.15, 0.075, 0.025, 0.025]", "light.yaml"));
+  EXPECT_TRUE(light.isApprox(half_nominal, 1e-12)) << light.transpose();
+  const VectorX heavy = armature_of(scaled_setup("armature: [4.0, 4.0, 2.4, 2.4, 1.2, 0.4, 0.4]", "heavy.yaml"));
+  EXPECT_TRUE(heavy.isApprox(4.0 * half_nominal, 1e-12)) << heavy.transpose();
 }
 
 TEST(Runner, ShortChainCleaningRunHoldsTheForce) {

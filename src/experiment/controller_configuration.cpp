@@ -94,6 +94,19 @@ HybridControllerConfig controller_config(const Scenario& s, const RunSpec& run, 
   if (conf.drive_inertia > 0.0) {
     c.joint_armature = conf.drive_inertia * both(setup.arm_A.drive.apparent_armature(), setup.arm_B.drive.apparent_armature());
   }
+  if (conf.drive_inertia_floor > 0.0) {
+    // A share of the scenario's nominal rotors at least: a model setup that found lighter ones
+    // (an identified plant at the range's low end) would otherwise model less than the relative
+    // task's stiffness against friction was designed with (docs/drive-train.md).
+    const DualArmSetup nominal = load_dual_arm_setup(s.setup_path);
+    const VectorX floor =
+        conf.drive_inertia_floor * both(nominal.arm_A.drive.apparent_armature(), nominal.arm_B.drive.apparent_armature());
+    if (floor.size() != static_cast<Eigen::Index>(arms.dof())) {
+      throw Error("model_drive_inertia_floor: the scenario's setup " + s.setup_path + " has " +
+                  std::to_string(floor.size()) + " drives, the controller's model " + std::to_string(arms.dof()) + " joints");
+    }
+    c.joint_armature = c.joint_armature.size() == floor.size() ? VectorX(c.joint_armature.cwiseMax(floor)) : floor;
+  }
   if (conf.friction == DriveModel::nominal) {
     c.joint_viscous = both(setup.arm_A.drive.viscous, setup.arm_B.drive.viscous);
     c.joint_coulomb = both(setup.arm_A.drive.coulomb, setup.arm_B.drive.coulomb);

@@ -154,6 +154,10 @@ ConfigurationSpec read_configuration(const Reader& r, const YAML::Node& n, const
       spec.drive_inertia = named ? (item.second.Scalar() == "nominal" ? 1.0 : 0.0) : r.non_negative(item.second, where);
       continue;
     }
+    if (k == "model_drive_inertia_floor") {
+      spec.drive_inertia_floor = r.non_negative(item.second, where);
+      continue;
+    }
     if (k == "constraints") {
       if (!item.second.IsMap()) r.fail(where, "must be a mapping");
       read_constraints(r, item.second, where, spec, dof);

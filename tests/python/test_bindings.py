@@ -403,7 +403,7 @@ def test_scenario_configurations_are_controller_settings():
             # what the controller knows of the drives is resolved from the setup by the scenario;
             # `expected` is the scenario's judgement of the runs, not the controller's; what the run
             # does with the momentum observer's estimate is the run's (ExternalForceEstimate)
-            conf = {k: v for k, v in conf.items() if k not in ("model_drive_inertia", "model_friction", "expected",
+            conf = {k: v for k, v in conf.items() if k not in ("model_drive_inertia", "model_drive_inertia_floor", "model_friction", "expected",
                                                                "disturbance_compensation", "yield_damping")}
             c = reldyn.Controller(d, **conf)  # the distance rows' capsules from d's setup
             flat = {k: v for k, v in conf.items() if k != "constraints"}

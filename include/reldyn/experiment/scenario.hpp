@@ -25,7 +25,7 @@
 ///            delay_cycles: 0, offset: [fx, fy, fz, tx, ty, tz]}
 ///   reference_task: {kind: door, amplitude_deg, period_s, start_s, kp: [6], kd: [6]}  # optional
 ///   configurations: {NAME: {<controller setting>: value, ..., model_drive_inertia: none | nominal | factor,
-///                           model_friction: none | nominal, expected: pass | fail}}   # controller_settings.hpp
+///                           model_drive_inertia_floor: factor, model_friction: none | nominal, expected: pass | fail}}   # controller_settings.hpp
 ///   disturbances: {NAME: {attractor: {stiffness, damping, start_s, mode, components: [{axis, amplitude, period_s}]},
 ///                         push: {link, force: [..], start_s, period_s}}}
 ///   runs: [{configuration: NAME, rate_hz: 125 | [125, 1000], disturbance: NAME | [..], jacobian: ...,
@@ -91,6 +91,10 @@ struct ConfigurationSpec {
   /// model_drive_inertia: the share of the setup's apparent armature B/(1 + K_T) added to A's
   /// diagonal — none (0), nominal (1) or a factor (e.g. 0.5).
   double drive_inertia = 0.0;
+  /// model_drive_inertia_floor: per joint the controller models at least this share of the
+  /// scenario's own setup's apparent armature, whatever the model setup (--model-setup, e.g. an
+  /// identified one) gives; 0 = no floor.
+  double drive_inertia_floor = 0.0;
   /// model_friction: nominal compensates the setup's viscous and Coulomb friction.
   DriveModel friction = DriveModel::none;
   /// disturbance_compensation: the relative task's feedforward of the relative acceleration that
