@@ -111,6 +111,7 @@ target_include_directories(test_rgbd_camera PRIVATE ${PROJECT_SOURCE_DIR}/src/pl
 # configuration loader, and the plant's per-arm commands the emulator relies on.
 reldyn_add_test(test_robot_loop
   SOURCES robot/test_robot_loop.cpp robot/test_robot_config.cpp robot/test_plant_arm_command.cpp
+    robot/test_contact_residual.cpp
   LIBS reldyn_robot_loop reldyn_sim reldyn_experiment reldyn_allocation_counter)
 target_include_directories(test_robot_loop PRIVATE ${PROJECT_SOURCE_DIR}/src/robot_loop)
 # reldyn-robot and the libraries behind it link no simulator, MuJoCo, GL or OpenCV (ldd).

@@ -5,6 +5,7 @@
 add_library(reldyn_experiment
   scenario.cpp scenario_vision.cpp vision_task.cpp foam_marker.cpp camera_noise.cpp
   controller_configuration.cpp initial_configuration.cpp task_targets.cpp
-  tick.cpp run_statistics.cpp run_targets.cpp run_log.cpp metrics.cpp external_force_estimate.cpp arm_capsules.cpp)
+  tick.cpp run_statistics.cpp run_targets.cpp run_log.cpp metrics.cpp contact_residual.cpp external_force_estimate.cpp
+  arm_capsules.cpp)
 target_link_libraries(reldyn_experiment PUBLIC reldyn_control reldyn_backends reldyn_vision_config
   PRIVATE reldyn_yaml reldyn_urdf reldyn_core_internal reldyn_warnings)

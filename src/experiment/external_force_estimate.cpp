@@ -35,26 +35,6 @@ CollisionDetectorSettings collision_settings(const HybridControllerConfig& c, in
 
 }  // namespace
 
-void remove_tip_point_force(const ArmTerms& terms, MatrixX& jacobian, Vector3& force, Eigen::Ref<VectorX> torques) {
-  jacobian = terms.jacobian.topRows(3);
-  contact_forces(jacobian, torques, kContactDamping, force);
-  torques.noalias() -= jacobian.transpose() * force;
-}
-
-Vector6 measured_contact_wrench(int arm, const ArmTerms& terms, const HybridControllerData& cd) {
-  Vector6 wrench;
-  if (arm == 0) {
-    const Matrix3& R2 = terms.tip.rotation;
-    wrench.head<3>() = R2 * cd.wrench_measured.head<3>();
-    wrench.tail<3>() = R2 * cd.wrench_measured.tail<3>() + (R2 * cd.relative.position).cross(wrench.head<3>());
-  } else {
-    const Matrix3 R = terms.tip.rotation * cd.relative.rotation.transpose();
-    wrench.head<3>() = -(R * cd.wrench_measured.head<3>());
-    wrench.tail<3>() = -(R * cd.wrench_measured.tail<3>());
-  }
-  return wrench;
-}
-
 ExternalForceEstimate::ExternalForceEstimate(const DualArmSetup& setup, const HybridControllerConfig& config,
                                              TorqueSignal signal, const std::string& push_link, bool contact_on_A)
     : base_A_(setup.arm_A.base_in_world),
@@ -62,15 +42,10 @@ ExternalForceEstimate::ExternalForceEstimate(const DualArmSetup& setup, const Hy
       model_B_(setup.arm_B.dof, observer_settings(config, setup.arm_B, setup.arm_A.dof, setup.arm_B.dof, signal)),
       data_A_(model_A_),
       data_B_(model_B_),
-      contact_lag_A_(model_A_),
-      contact_lag_B_(model_B_),
-      contact_A_(VectorX::Zero(setup.arm_A.dof)),
-      contact_B_(VectorX::Zero(setup.arm_B.dof)),
+      residual_A_(model_A_),
+      residual_B_(model_B_),
       contact_on_A_(contact_on_A),
-      tip_jacobian_A_(MatrixX::Zero(3, setup.arm_A.dof)),
       tau_ext_(VectorX::Zero(setup.arm_A.dof + setup.arm_B.dof)),
-      unexplained_A_(VectorX::Zero(setup.arm_A.dof)),
-      unexplained_B_(VectorX::Zero(setup.arm_B.dof)),
       unexplained_(VectorX::Zero(setup.arm_A.dof + setup.arm_B.dof)),
       beyond_contact_(VectorX::Zero(setup.arm_A.dof + setup.arm_B.dof)),
       collision_A_(setup.arm_A.dof, collision_settings(config, 0, setup.arm_A.dof)),
@@ -95,8 +70,8 @@ ExternalForceEstimate::~ExternalForceEstimate() = default;
 void ExternalForceEstimate::reset() {
   reset_observer(data_A_);
   reset_observer(data_B_);
-  reset_residual_lag(contact_lag_A_);
-  reset_residual_lag(contact_lag_B_);
+  reset_contact_residual(residual_A_);
+  reset_contact_residual(residual_B_);
   tau_ext_.setZero();
   gripper_force_.setZero();
   relative_disturbance_.setZero();
@@ -112,31 +87,17 @@ void ExternalForceEstimate::update(const HybridController& controller, const Eig
   tau_ext_.head(nA) = data_A_.residual;
   tau_ext_.tail(nB) = data_B_.residual;
 
-  // The tool's measured wrench on the chain, f_R (in {2}, about {3}'s origin), in A's base about
-  // A's tip: its joint torques are explained, as r shows them (the observer's lag: a contact
-  // onset's F/T step would otherwise read as a fast unexplained torque).
+  // The measured tool contact's share of r on each arm (explain_residual: the same on the robot).
   const ArmTerms& A = controller.arm_A_terms();
   const HybridControllerData& cd = controller.data();
-  contact_A_.noalias() = A.jacobian.transpose() * measured_contact_wrench(0, A, cd);
-  beyond_contact_.head(nA) = data_A_.residual - contact_A_;
-  lag_as_residual(model_A_, contact_A_, contact_lag_A_);
-  if (contact_on_A_) {
-    unexplained_A_ = data_A_.residual - contact_lag_A_.value;
-  } else {
-    unexplained_A_ = data_A_.residual;
-    remove_tip_point_force(A, tip_jacobian_A_, handle_force_, unexplained_A_);
-  }
-
-  // The same contact on B's tool: the environment's wrench on it, −f_R, in B's base about {3}.
-  const ArmTerms& B = controller.arm_B_terms();
-  contact_B_.noalias() = B.jacobian.transpose() * measured_contact_wrench(1, B, cd);
-  beyond_contact_.tail(nB) = data_B_.residual - contact_B_;
-  lag_as_residual(model_B_, contact_B_, contact_lag_B_);
-  unexplained_B_ = data_B_.residual - contact_lag_B_.value;
-  unexplained_.head(nA) = unexplained_A_;
-  unexplained_.tail(nB) = unexplained_B_;
-  detect_collision(collision_A_, unexplained_A_, collision_data_A_);
-  detect_collision(collision_B_, unexplained_B_, collision_data_B_);
+  explain_residual(model_A_, 0, A, cd, data_A_.residual, contact_on_A_, residual_A_);
+  explain_residual(model_B_, 1, controller.arm_B_terms(), cd, data_B_.residual, contact_on_A_, residual_B_);
+  beyond_contact_.head(nA) = residual_A_.beyond_contact;
+  beyond_contact_.tail(nB) = residual_B_.beyond_contact;
+  unexplained_.head(nA) = residual_A_.unexplained;
+  unexplained_.tail(nB) = residual_B_.unexplained;
+  detect_collision(collision_A_, residual_A_.unexplained, collision_data_A_);
+  detect_collision(collision_B_, residual_B_.unexplained, collision_data_B_);
 
   contact_jacobian_.topRows(3) = A.jacobian.topRows(3);
   if (push_arm_) {

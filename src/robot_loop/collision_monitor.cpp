@@ -5,7 +5,6 @@
 
 #include <Eigen/Geometry>
 
-#include "reldyn/experiment/external_force_estimate.hpp"
 
 namespace reldyn::robot {
 
@@ -56,16 +55,14 @@ CollisionMonitor::CollisionMonitor(const DualArmSetup& setup, const HybridContro
     : observer_models_{observer_models(controller, setup.arm_A, 0, cycle_s),
                        observer_models(controller, setup.arm_B, setup.arm_A.dof, cycle_s)},
       observers_{MomentumObserverData(observer_models_[0][0]), MomentumObserverData(observer_models_[1][0])},
-      contact_lags_{ResidualLagData(observer_models_[0][0]), ResidualLagData(observer_models_[1][0])},
+      residuals_{experiment::ContactResidualData(observer_models_[0][0]),
+                 experiment::ContactResidualData(observer_models_[1][0])},
       detector_models_{CollisionDetectorModel(setup.arm_A.dof, detector_settings(config, controller, 0, cycle_s)),
                        CollisionDetectorModel(setup.arm_B.dof, detector_settings(config, controller, 1, cycle_s))},
       detectors_{CollisionDetectorData(detector_models_[0]), CollisionDetectorData(detector_models_[1])},
-      contact_(VectorX::Zero(kFriJoints)),
-      unexplained_(VectorX::Zero(kFriJoints)),
       unexplained_both_(VectorX::Zero(kArmCount * kFriJoints)),
       beyond_contact_both_(VectorX::Zero(kArmCount * kFriJoints)),
-      contact_on_A_(contact_on_A),
-      tip_jacobian_(MatrixX::Zero(3, kFriJoints)) {
+      contact_on_A_(contact_on_A) {
   for (std::size_t a = 0; a < kArmCount; ++a) {
     const double lag_s = 1.0 / observer_models_[a][0].gain().minCoeff();
     settle_cycles_[a] = static_cast<long>(std::ceil(kSettleTimeConstants * lag_s / cycle_s));
@@ -75,7 +72,7 @@ CollisionMonitor::CollisionMonitor(const DualArmSetup& setup, const HybridContro
 void CollisionMonitor::reset() {
   for (std::size_t a = 0; a < kArmCount; ++a) {
     reset_observer(observers_[a]);
-    reset_residual_lag(contact_lags_[a]);
+    experiment::reset_contact_residual(residuals_[a]);
     reset_collision_detector(detectors_[a]);
     fast_max_[a].setZero();
     residual_max_[a].setZero();
@@ -104,7 +101,7 @@ bool CollisionMonitor::update(int arm, const HybridController& controller, const
   // goes on with its slow part from before the gap, so that a collision during the gap still shows.
   if (step < 1 || step > kMaxStep || observer.updates == 0) {
     reset_observer(observer);
-    reset_residual_lag(contact_lags_[a]);
+    experiment::reset_contact_residual(residuals_[a]);
     since_start_[a] = 0;
   } else {
     since_start_[a] += step;
@@ -112,19 +109,11 @@ bool CollisionMonitor::update(int arm, const HybridController& controller, const
   const MomentumObserverModel& model = observer_models_[a][static_cast<std::size_t>(std::clamp(step, 1, kMaxStep) - 1)];
   observe_external_torques(model, terms, dq, measured_torque, observer);
 
-  // The measured tool contact explains part of the residual, through the observer's lag (on A
-  // only where the tool's contact is with what A holds; the law's prediction counts it on both).
-  contact_.noalias() = terms.jacobian.transpose() * experiment::measured_contact_wrench(arm, terms, controller.data());
-  beyond_contact_both_.segment<kFriJoints>(kFriJoints * arm) = observer.residual - contact_;
-  lag_as_residual(model, contact_, contact_lags_[a]);
-  if (arm == 0 && !contact_on_A_) {
-    unexplained_ = observer.residual;
-    experiment::remove_tip_point_force(terms, tip_jacobian_, handle_force_, unexplained_);
-  } else {
-    unexplained_ = observer.residual - contact_lags_[a].value;
-  }
-
-  unexplained_both_.segment<kFriJoints>(kFriJoints * arm) = unexplained_;
+  // The measured tool contact's share of r (explain_residual: the same in the simulator).
+  experiment::ContactResidualData& residual = residuals_[a];
+  experiment::explain_residual(model, arm, terms, controller.data(), observer.residual, contact_on_A_, residual);
+  beyond_contact_both_.segment<kFriJoints>(kFriJoints * arm) = residual.beyond_contact;
+  unexplained_both_.segment<kFriJoints>(kFriJoints * arm) = residual.unexplained;
   residual_max_[a] = residual_max_[a].cwiseMax(observer.residual.cwiseAbs());
   if (since_start_[a] >= settle_cycles_[a]) {  // r starts at 0: compare once it has settled
     krc_max_[a] = krc_max_[a].cwiseMax(krc_external.cwiseAbs());
@@ -132,7 +121,7 @@ bool CollisionMonitor::update(int arm, const HybridController& controller, const
   }
   if (since_start_[a] < settle_cycles_[a]) return false;
   const long before = detector.alarms;
-  detect_collision(detector_models_[a], unexplained_, detector);
+  detect_collision(detector_models_[a], residual.unexplained, detector);
   if (detector.alarms > before) {
     ++alarms_;
     if (first_arm_ < 0) {

@@ -14,6 +14,7 @@
 #include "reldyn/control/collision_detector.hpp"
 #include "reldyn/control/hybrid_controller.hpp"
 #include "reldyn/control/momentum_observer.hpp"
+#include "reldyn/experiment/contact_residual.hpp"
 #include "reldyn/robot_io/fri_conversions.hpp"
 #include "reldyn/robot_loop/robot_loop.hpp"
 #include "reldyn/setup/dual_arm_setup.hpp"
@@ -59,7 +60,7 @@ class CollisionMonitor {
   // Per arm, the observer at periods of 1..kMaxStep cycles (they share the arm's data).
   std::array<std::vector<MomentumObserverModel>, kArmCount> observer_models_;
   std::array<MomentumObserverData, kArmCount> observers_;
-  std::array<ResidualLagData, kArmCount> contact_lags_;  // the measured contact's Jᵀ w, lagged as r
+  std::array<experiment::ContactResidualData, kArmCount> residuals_;  // r less the measured contact (explain_residual)
   std::array<CollisionDetectorModel, kArmCount> detector_models_;
   std::array<CollisionDetectorData, kArmCount> detectors_;
   std::array<Joint7, kArmCount> fast_max_{}, residual_max_{}, krc_max_{}, krc_difference_max_{};
@@ -67,12 +68,10 @@ class CollisionMonitor {
   std::array<long, kArmCount> since_start_{};    // FRI cycles since the observer's start
   long alarms_ = 0;
   double peak_ratio_ = 0.0;
-  VectorX contact_, unexplained_, unexplained_both_, beyond_contact_both_;
+  VectorX unexplained_both_, beyond_contact_both_;
   std::array<std::uint16_t, kArmCount> sequence_{};
   std::array<bool, kArmCount> seen_{};
   bool contact_on_A_;
-  MatrixX tip_jacobian_;  // 3 x 7 scratch of remove_tip_point_force
-  Vector3 handle_force_ = Vector3::Zero();
   int first_arm_ = -1, first_joint_ = -1;
   double first_s_ = 0.0;
 };

@@ -17,6 +17,7 @@
 #include "reldyn/control/collision_detector.hpp"
 #include "reldyn/control/hybrid_controller.hpp"
 #include "reldyn/control/momentum_observer.hpp"
+#include "reldyn/experiment/contact_residual.hpp"
 #include "reldyn/setup/dual_arm_setup.hpp"
 
 namespace reldyn::experiment {
@@ -28,21 +29,6 @@ enum class TorqueSignal {
 };
 
 class ExternalForceEstimate;
-
-/// Takes out of one arm's unexplained torques the point force at its tip that explains most of
-/// them (τ −= J_pᵀ f, f = contact_forces(J_p, τ) with J_p the tip Jacobian's linear rows): for a
-/// tip tied to a fixture whose force no sensor measures (Experiment 2: A's gripper on door A's
-/// handle, a point constraint at the TCP). A blow elsewhere on the arm still shows in the
-/// directions a tip force cannot produce (4 of an LWR's 7). jacobian: 3 x dof scratch; force:
-/// the fitted force (arm's base, N). Allocation-free.
-void remove_tip_point_force(const ArmTerms& terms, MatrixX& jacobian, Vector3& force, Eigen::Ref<VectorX> torques);
-
-/// The measured tool contact's wrench on one arm, in its base about its tip ([force; torque]):
-/// for A (arm 0) f_R (the F/T reading as the controller took it, in {2} about {3}'s origin), for B
-/// −f_R about {3}. Its joint torques Jᵀ w are the contact the observers' residuals should show
-/// (through the observer's lag: lag_as_residual).
-Vector6 measured_contact_wrench(int arm, const ArmTerms& terms, const HybridControllerData& controller);
-
 
 /// A configuration's answer to the estimated external forces (ConfigurationSpec's
 /// disturbance_compensation and yield_damping), for this cycle's targets, from the previous
@@ -100,15 +86,12 @@ class ExternalForceEstimate {
   Pose base_A_;
   MomentumObserverModel model_A_, model_B_;
   MomentumObserverData data_A_, data_B_;
-  ResidualLagData contact_lag_A_, contact_lag_B_;  // the measured contact's Jᵀ w, lagged as r
-  VectorX contact_A_, contact_B_;
+  ContactResidualData residual_A_, residual_B_;  // r less the measured contact (explain_residual)
   bool contact_on_A_;
-  MatrixX tip_jacobian_A_;  // 3 x dof scratch of remove_tip_point_force
-  Vector3 handle_force_ = Vector3::Zero();
   std::unique_ptr<ArmModel> push_arm_;  // A's chain up to the pushed link (its Jacobian), or null
   ArmTerms push_terms_;
   MatrixX contact_jacobian_;
-  VectorX tau_ext_, unexplained_A_, unexplained_B_, unexplained_, beyond_contact_, forces_;
+  VectorX tau_ext_, unexplained_, beyond_contact_, forces_;
   CollisionDetectorModel collision_A_, collision_B_;
   CollisionDetectorData collision_data_A_, collision_data_B_;
   Vector3 gripper_force_ = Vector3::Zero();
