@@ -96,7 +96,8 @@ Errors run(int compensate, int told_latency, int delay, int latency, bool second
     sent.push_back(controller.step(q_past[measured], dq_past[measured], FtReading{}, target));
     EXPECT_EQ(controller.predicted(), compensate > 0 && k >= compensate + told_latency) << k;
     if (k > 10) {  // every history full (d + L commands, two positions for the second-order difference)
-      e.q = std::max(e.q, (controller.position() - q).cwiseAbs().maxCoeff());
+      const VectorX& used = compensate > 0 ? controller.predicted_position() : q_past[measured];
+      e.q = std::max(e.q, (used - q).cwiseAbs().maxCoeff());
       e.dq = std::max(e.dq, (controller.velocity() - dq).cwiseAbs().maxCoeff());
       e.delay_q = std::max(e.delay_q, (q_past[measured] - q).cwiseAbs().maxCoeff());
     }

@@ -1,5 +1,5 @@
 # Hybrid force/position controller of the relative task (eq. 23-27) and its settings, and the task
 # sequence from perception to contact (issue #15), the external-torque observer: core only.
-add_library(reldyn_control hybrid_controller.cpp state_predictor.cpp constrained_law.cpp arm_distance.cpp controller_settings.cpp momentum_observer.cpp collision_detector.cpp collision_reaction.cpp
+add_library(reldyn_control hybrid_controller.cpp model_terms.cpp state_predictor.cpp constrained_law.cpp arm_distance.cpp controller_settings.cpp momentum_observer.cpp collision_detector.cpp collision_reaction.cpp
   minimum_jerk.cpp chain_task.cpp task_sequencer.cpp)
 target_link_libraries(reldyn_control PUBLIC reldyn_core reldyn_qp PRIVATE reldyn_core_internal reldyn_warnings)

@@ -369,10 +369,8 @@ StatePredictorSettings predictor_settings(const HybridControllerConfig& c) {
   s.latency_cycles = c.delay_compensation_latency_cycles;
   s.rate_hz = c.rate_hz;
   s.send_gravity = c.send_gravity;
-  s.armature = c.joint_armature;
   s.viscous = c.joint_viscous;
   s.coulomb = c.joint_coulomb;
-  s.payload_A = c.payload_A;
   return s;
 }
 
@@ -384,14 +382,14 @@ HybridController::HybridController(DualArm dual_arm, const HybridControllerConfi
       data_(model_),
       terms_A_(dual_arm_.arm_A().dof()),
       terms_B_(dual_arm_.arm_B().dof()),
-      payload_(config.payload_A),
-      has_payload_(config.payload_A.mass > 0.0 || !config.payload_A.inertia.isZero(0.0)),
       predictor_(predictor_settings(model_.config())),
       predictor_data_(dual_arm_, predictor_) {
+  set_model_payload(config.payload_A, model_terms_);
+  model_terms_.armature = model_.config().joint_armature;
   for (int arm = 0; arm < 2; ++arm) {  // sized here, so that set_robot_terms() only copies
     const int n = arm == 0 ? dual_arm_.arm_A().dof() : dual_arm_.arm_B().dof();
-    robot_inertia_[arm] = MatrixX::Zero(n, n);
-    robot_gravity_[arm] = VectorX::Zero(n);
+    model_terms_.robot_inertia[arm] = MatrixX::Zero(n, n);
+    model_terms_.robot_gravity[arm] = VectorX::Zero(n);
   }
   q_previous_[0] = q_previous_[1] = dq_estimate_ = VectorX::Zero(dual_arm_.dof());
 }
@@ -430,9 +428,9 @@ void HybridController::set_robot_terms(int arm, const Eigen::Ref<const MatrixX>&
   if (inertia.rows() != n || inertia.cols() != n || gravity.size() != n)
     throw Error("controller: robot terms of arm " + std::string(arm == 0 ? "A" : "B") + " must be " + std::to_string(n) +
                 " x " + std::to_string(n) + " and " + std::to_string(n));
-  robot_inertia_[arm] = inertia;
-  robot_gravity_[arm] = gravity;
-  robot_terms_[arm] = true;
+  model_terms_.robot_inertia[arm] = inertia;
+  model_terms_.robot_gravity[arm] = gravity;
+  model_terms_.robot[arm] = true;
 }
 
 void HybridController::set_external_torques(const Eigen::Ref<const VectorX>& tau_ext) {
@@ -450,9 +448,7 @@ void HybridController::set_external_torques(const Eigen::Ref<const VectorX>& tau
 
 void HybridController::set_payload(const TipLoad& payload) {
   check_tip_load(payload);
-  payload_ = payload;
-  predictor_.payload_A = payload;
-  has_payload_ = payload.mass > 0.0 || !payload.inertia.isZero(0.0);
+  set_model_payload(payload, model_terms_);
 }
 
 void HybridController::set_posture(const Eigen::Ref<const VectorX>& q) {
@@ -493,7 +489,6 @@ const VectorX& HybridController::step(const HybridControllerModel& law, const Ei
   const Matrix3 sensor_in_B_base = terms_B_.tip.rotation * model_.config().sensor_in_tool.rotation;
   process_ft_reading(model_.config(), sensor_in_B_base, dual_arm_.arm_B().gravity(), raw_ft, data_.ft_state, data_.ft);
   if (predictor_.delay_cycles == 0) {  // the measured state
-    predictor_data_.q = q;
     run_law(law, terms_A_, terms_B_, q, dq, data_.ft, target, absolute, data_);
     return data_.tau;
   }
@@ -507,39 +502,22 @@ const VectorX& HybridController::step(const HybridControllerModel& law, const Ei
 // arm's terms there). Members, bound again each step (no allocation; see joint_velocity()).
 void HybridController::predict(const Eigen::Ref<const VectorX>& q, const Eigen::Ref<const VectorX>& dq) {
   const FtReading& held = all_finite(data_.ft.force) && all_finite(data_.ft.torque) ? data_.ft : data_.last_ft;
-  predicted_ = predict_state(dual_arm_, predictor_, q, dq, held.force, held.torque, model_.config().sensor_in_tool,
-                             predictor_data_);
+  predicted_ = predict_state(dual_arm_, predictor_, model_terms_, terms_A_, terms_B_, q, dq, held.force, held.torque,
+                             model_.config().sensor_in_tool, predictor_data_);
   if (predicted_) {
     compute_terms(predictor_data_.q, predictor_data_.dq);
     dq_estimate_ = predictor_data_.dq;
-  } else {
-    predictor_data_.q = q;
+  } else {  // predict_state left the measured q in predictor_data_.q
     dq_estimate_ = dq;
   }
   q_law_ref_.emplace(predictor_data_.q);
   dq_estimate_ref_.emplace(dq_estimate_);
 }
 
-// Each arm's terms at (q, q̇): the payload, the robot's own inertia and gravity where it gives
-// them, the modelled armature. A non-finite state keeps the last finite terms (the law then holds
-// gravity).
+// Each arm's terms at (q, q̇) (compute_model_terms). A non-finite state keeps the last finite
+// terms (the law then holds gravity).
 void HybridController::compute_terms(const Eigen::Ref<const VectorX>& q, const Eigen::Ref<const VectorX>& dq) {
-  const int nA = dual_arm_.arm_A().dof();
-  const int nB = dual_arm_.arm_B().dof();
-  if (!all_finite(q) || !all_finite(dq)) return;
-  dual_arm_.compute_arm_terms(q, dq, terms_A_, terms_B_);
-  if (has_payload_) attach_tip_load(payload_, dual_arm_.arm_A().gravity(), dq.head(nA), terms_A_);
-  for (int arm = 0; arm < 2; ++arm) {
-    if (!robot_terms_[arm]) continue;
-    ArmTerms& terms = arm == 0 ? terms_A_ : terms_B_;
-    terms.inertia = robot_inertia_[arm];
-    terms.gravity = robot_gravity_[arm];
-  }
-  const VectorX& armature = model_.config().joint_armature;
-  if (armature.size() == nA + nB) {
-    terms_A_.inertia.diagonal() += armature.head(nA);
-    terms_B_.inertia.diagonal() += armature.tail(nB);
-  }
+  compute_model_terms(dual_arm_, model_terms_, q, dq, terms_A_, terms_B_);
 }
 
 }  // namespace reldyn

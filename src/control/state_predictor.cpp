@@ -14,17 +14,11 @@ constexpr double kMaxStepS = 0.008;  // one RK4 step per cycle at 125 Hz: 1e-12 
 int ring_size(const StatePredictorSettings& s) { return s.delay_cycles > 0 ? s.delay_cycles + s.latency_cycles : 0; }
 
 // q̈ of both arms at (q, q̇) under the joint torques tau (as the robot receives them).
-bool acceleration(DualArm& arms, const StatePredictorSettings& s, const Eigen::Ref<const VectorX>& q,
-                  const Eigen::Ref<const VectorX>& dq, const Eigen::Ref<const VectorX>& tau, StatePredictorData& d) {
-  if (!all_finite(q) || !all_finite(dq)) return false;
+bool acceleration(DualArm& arms, const StatePredictorSettings& s, const ModelTerms& model,
+                  const Eigen::Ref<const VectorX>& q, const Eigen::Ref<const VectorX>& dq,
+                  const Eigen::Ref<const VectorX>& tau, StatePredictorData& d) {
+  if (!compute_model_terms(arms, model, q, dq, d.terms_A, d.terms_B)) return false;
   const int nA = d.terms_A.dof(), nB = d.terms_B.dof(), n = nA + nB;
-  arms.compute_arm_terms(q, dq, d.terms_A, d.terms_B);
-  if (s.payload_A.mass > 0.0 || !s.payload_A.inertia.isZero(0.0))
-    attach_tip_load(s.payload_A, arms.arm_A().gravity(), dq.head(nA), d.terms_A);
-  if (s.armature.size() == n) {
-    d.terms_A.inertia.diagonal() += s.armature.head(nA);
-    d.terms_B.inertia.diagonal() += s.armature.tail(nB);
-  }
   compute_relative_kinematics(arms.model(), d.terms_A, d.terms_B, dq, d.relative);
   // The tool's contact on the robot: −J_Rᵀ f_R (f_R: the tool's wrench on the environment).
   d.tau.noalias() = -d.relative.jacobian.transpose() * d.wrench;
@@ -50,8 +44,8 @@ bool acceleration(DualArm& arms, const StatePredictorSettings& s, const Eigen::R
 }
 
 // One RK4 step of (q, q̇) by h under the torque tau.
-bool rk4_step(DualArm& arms, const StatePredictorSettings& s, double h, const Eigen::Ref<const VectorX>& tau,
-              StatePredictorData& d) {
+bool rk4_step(DualArm& arms, const StatePredictorSettings& s, const ModelTerms& model, double h,
+              const Eigen::Ref<const VectorX>& tau, StatePredictorData& d) {
   static constexpr double kStage[4] = {0.0, 0.5, 0.5, 1.0};
   for (int k = 0; k < 4; ++k) {
     if (k == 0) {
@@ -61,7 +55,7 @@ bool rk4_step(DualArm& arms, const StatePredictorSettings& s, double h, const Ei
       d.q_stage = d.q + (kStage[k] * h) * d.k_q[k - 1];
       d.dq_stage = d.dq + (kStage[k] * h) * d.k_dq[k - 1];
     }
-    if (!acceleration(arms, s, d.q_stage, d.dq_stage, tau, d)) return false;
+    if (!acceleration(arms, s, model, d.q_stage, d.dq_stage, tau, d)) return false;
     d.k_q[k] = d.dq_stage;
     d.k_dq[k] = d.ddq;
   }
@@ -103,7 +97,8 @@ void record_sent_torque(const StatePredictorSettings& s, const Eigen::Ref<const 
   d.recorded = std::min(d.recorded + 1, size);
 }
 
-bool predict_state(DualArm& arms, const StatePredictorSettings& s, const Eigen::Ref<const VectorX>& q,
+bool predict_state(DualArm& arms, const StatePredictorSettings& s, const ModelTerms& model,
+                   const ArmTerms& measured_A, const ArmTerms& measured_B, const Eigen::Ref<const VectorX>& q,
                    const Eigen::Ref<const VectorX>& dq, const Vector3& ft_force, const Vector3& ft_torque,
                    const Pose& sensor_in_tool, StatePredictorData& d) {
   d.q = q;
@@ -112,8 +107,7 @@ bool predict_state(DualArm& arms, const StatePredictorSettings& s, const Eigen::
   if (size == 0 || d.recorded < size || !all_finite(q) || !all_finite(dq)) return false;
   if (!all_finite(ft_force) || !all_finite(ft_torque)) return false;
   // f_R at the measured instant, held in {2} over the prediction.
-  arms.compute_arm_terms(q, dq, d.terms_A, d.terms_B);
-  compute_relative_kinematics(arms.model(), d.terms_A, d.terms_B, dq, d.relative);
+  compute_relative_kinematics(arms.model(), measured_A, measured_B, dq, d.relative);
   d.wrench = relative_wrench_from_reading(FtReading{ft_force, ft_torque}, sensor_in_tool, d.relative.rotation);
   const double period = 1.0 / s.rate_hz;
   const int steps = std::max(1, static_cast<int>(std::ceil(period / kMaxStepS - 1e-9)));
@@ -123,7 +117,7 @@ bool predict_state(DualArm& arms, const StatePredictorSettings& s, const Eigen::
     const int back = size - 1 - i;  // columns behind the newest
     const int column = ((d.newest - back) % size + size) % size;
     for (int step = 0; step < steps; ++step) {
-      if (!rk4_step(arms, s, h, d.sent.col(column), d)) {
+      if (!rk4_step(arms, s, model, h, d.sent.col(column), d)) {
         d.q = q;
         d.dq = dq;
         return false;

@@ -326,8 +326,10 @@ class HybridController {
   /// The joint velocity the last step used (velocity_estimate: the given q̇ or its own;
   /// delay_compensation_cycles: the predicted one).
   const VectorX& velocity() const { return dq_estimate_; }
-  /// The joint positions the last step used (the given ones, or the predicted ones).
-  const VectorX& position() const { return predictor_data_.q; }
+  /// With delay_compensation_cycles: the joint positions the last step used (the predicted ones,
+  /// or the given ones where it could not predict). Without, the given q is the law's and this
+  /// is not kept.
+  const VectorX& predicted_position() const { return predictor_data_.q; }
   /// Whether the last step ran on a predicted state (delay_compensation_cycles > 0, enough
   /// commands sent since reset, finite measurements).
   bool predicted() const { return predicted_; }
@@ -342,8 +344,7 @@ class HybridController {
   HybridControllerModel model_;
   HybridControllerData data_;
   ArmTerms terms_A_, terms_B_;
-  TipLoad payload_;
-  bool has_payload_;
+  ModelTerms model_terms_;  // the payload, the robot's terms (set_robot_terms), the armature
   // velocity_estimate second_order: the last two finite positions (how many so far) and the estimate.
   VectorX q_previous_[2], dq_estimate_;
   int positions_seen_ = 0;
@@ -356,10 +357,6 @@ class HybridController {
   std::optional<Eigen::Ref<const VectorX>> q_law_ref_;
   void compute_terms(const Eigen::Ref<const VectorX>& q, const Eigen::Ref<const VectorX>& dq);
   void predict(const Eigen::Ref<const VectorX>& q, const Eigen::Ref<const VectorX>& dq);
-  // set_robot_terms(): per arm, whether the robot's inertia and gravity replace the model's.
-  bool robot_terms_[2] = {false, false};
-  MatrixX robot_inertia_[2];
-  VectorX robot_gravity_[2];
 };
 
 }  // namespace reldyn

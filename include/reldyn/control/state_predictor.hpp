@@ -24,20 +24,20 @@
 
 #include <Eigen/Cholesky>
 
+#include "reldyn/control/model_terms.hpp"
 #include "reldyn/core/dual_arm.hpp"
 #include "reldyn/core/relative_dynamics.hpp"
 
 namespace reldyn {
 
-/// What the predictor knows: the delay, the command path and the controller's model of the drives.
+/// What the predictor knows: the delay, the command path and the controller's model of the drives'
+/// friction (its model of the arms' terms, with the payload and the armature: ModelTerms).
 struct StatePredictorSettings {
   int delay_cycles = 0;       ///< d: the measurement delay compensated (0 = off)
   int latency_cycles = 1;     ///< L: cycles between a sent command and its effect (FRI: 1)
   double rate_hz = 1000.0;    ///< control rate
   bool send_gravity = true;   ///< false: the robot's own controller adds g to the sent torque
-  VectorX armature;           ///< kg·m² per joint added to A_i's diagonal; empty = none
   VectorX viscous, coulomb;   ///< the modelled friction per joint (smooth Coulomb sign); empty = none
-  TipLoad payload_A;          ///< the known load held by A
 };
 
 /// The sent torques and the workspace, sized once.
@@ -64,14 +64,16 @@ void reset_state_predictor(StatePredictorData& data);
 void record_sent_torque(const StatePredictorSettings& settings, const Eigen::Ref<const VectorX>& tau,
                         StatePredictorData& data);
 
-/// Predicts (data.q, data.dq) d cycles ahead of the measured (q, dq), with the processed F/T
-/// reading of the same instant (the environment's force and moment on the tool in the sensor
-/// frame {s}, about its origin; sensor_in_tool: {s} in {3}). Returns false, leaving the
-/// measured state in data.q, data.dq, when the predictor is off, fewer than d + L torques were
-/// recorded, or the state or a prediction is not finite.
-bool predict_state(DualArm& arms, const StatePredictorSettings& settings, const Eigen::Ref<const VectorX>& q,
+/// Predicts (data.q, data.dq) d cycles ahead of the measured (q, dq) under the controller's model
+/// of the arms' terms (compute_model_terms), with the processed F/T reading of the same instant
+/// (the environment's force and moment on the tool in the sensor frame {s}, about its origin;
+/// sensor_in_tool: {s} in {3}); measured_A, measured_B: the arms' terms at (q, dq), which the
+/// caller has (their tips give the reading's frame). Returns false, leaving the measured state in
+/// data.q, data.dq, when the predictor is off, fewer than d + L torques were recorded, or the
+/// state or a prediction is not finite.
+bool predict_state(DualArm& arms, const StatePredictorSettings& settings, const ModelTerms& model,
+                   const ArmTerms& measured_A, const ArmTerms& measured_B, const Eigen::Ref<const VectorX>& q,
                    const Eigen::Ref<const VectorX>& dq, const Vector3& ft_force, const Vector3& ft_torque,
-                   const Pose& sensor_in_tool,
-                   StatePredictorData& data);
+                   const Pose& sensor_in_tool, StatePredictorData& data);
 
 }  // namespace reldyn
