@@ -121,3 +121,24 @@ def test_identify_names_the_bad_option_before_waiting(tmp_path, cli, args, messa
     assert message in r.stderr, r.stderr
     assert len(r.stderr.strip().splitlines()) == 1, r.stderr
     assert time.monotonic() - begin < 10  # at once, not after the start timeout
+
+
+@pytest.mark.parametrize("cli", CLIS)
+def test_delay_compensation_is_refused_in_one_line(tmp_path, cli):
+    # The robot's controller steps once per arm's measurement, the predictor counts whole cycles
+    # of both arms: a configuration that asks for it is refused before anything waits.
+    config, _ = silent_config(tmp_path)
+    text = (ROOT / "scenarios" / "chain_cleaning.yaml").read_text()
+    text = text.replace("setup: ../models/", f"setup: {ROOT / 'models'}/")
+    text = text.replace("  default:\n", "  default:\n    delay_compensation_cycles: 2\n", 1)
+    scenario = tmp_path / "chain_cleaning_delayed.yaml"
+    scenario.write_text(text)
+    robot = yaml.safe_load(config.read_text())
+    robot["scenario"] = str(scenario)
+    config.write_text(yaml.safe_dump(robot, sort_keys=False))
+    begin = time.monotonic()
+    r = subprocess.run([*CLIS[cli], str(config), "--duration", "3"], capture_output=True, text=True, timeout=60)
+    assert r.returncode != 0, (r.stdout, r.stderr)
+    assert "delay_compensation_cycles" in r.stderr and "'default'" in r.stderr, r.stderr
+    assert len(r.stderr.strip().splitlines()) == 1, r.stderr
+    assert time.monotonic() - begin < 10  # at once, not after the start timeout
