@@ -5,6 +5,7 @@
 
 #include <Eigen/Cholesky>
 #include <cmath>
+#include <iostream>
 #include <vector>
 
 #include "reldyn/backends/arm_backend.hpp"
@@ -54,7 +55,9 @@ struct Errors {
 // 1.5 s at 125 Hz of a position law tracking a moving relative target: the controller is given
 // the state of `delay` cycles ago, and the torque it sends at cycle j acts during cycle
 // j + `latency`; it compensates `compensate` cycles and is told `told_latency`.
-Errors run(int compensate, int told_latency, int delay, int latency, bool second_order = false) {
+// robot_inertia > 0: each step first gives the controller the robot's terms (set_robot_terms) at
+// the measured state, the link inertia × robot_inertia and the true gravity.
+Errors run(int compensate, int told_latency, int delay, int latency, bool second_order = false, double robot_inertia = 0.0) {
   TrueArm truth;
   truth.armature = VectorX::LinSpaced(14, 0.2, 0.05);
   HybridControllerConfig c;
@@ -93,6 +96,12 @@ Errors run(int compensate, int told_latency, int delay, int latency, bool second
     target.position = start + Vector3(0.05 * std::sin(3.0 * t), 0.03 * (1 - std::cos(4.0 * t)), 0.0);
     target.velocity.head<3>() = Vector3(0.15 * std::cos(3.0 * t), 0.12 * std::sin(4.0 * t), 0.0);
     target.rotation = rotation;
+    if (robot_inertia > 0.0) {
+      ArmTerms RA(7), RB(7);
+      truth.arm.compute_arm_terms(q_past[measured], dq_past[measured], RA, RB);
+      controller.set_robot_terms(0, robot_inertia * RA.inertia, RA.gravity);
+      controller.set_robot_terms(1, robot_inertia * RB.inertia, RB.gravity);
+    }
     sent.push_back(controller.step(q_past[measured], dq_past[measured], FtReading{}, target));
     EXPECT_EQ(controller.predicted(), compensate > 0 && k >= compensate + told_latency) << k;
     if (k > 10) {  // every history full (d + L commands, two positions for the second-order difference)
@@ -115,6 +124,17 @@ TEST(StatePredictor, PredictsTheTrueStateOfAnExactlyModelledArm) {
       EXPECT_LT(e.dq, 1e-5) << "delay " << delay << ", latency " << latency;
     }
   }
+}
+
+// The robot's own inertia (FRI's mass matrix) is the model the prediction integrates, as the law's:
+// the true one (held over the delay) predicts nearly as well as the model, one 1.3 × too heavy does not.
+TEST(StatePredictor, IntegratesTheRobotsTermsWhereTheRobotGivesThem) {
+  const Errors model = run(2, 1, 2, 1);
+  const Errors robot = run(2, 1, 2, 1, false, 1.0);
+  const Errors heavy = run(2, 1, 2, 1, false, 1.3);
+  std::cout << "prediction error: model " << model.q << ", robot's inertia " << robot.q << ", 1.3 x heavier " << heavy.q << " rad\n";
+  EXPECT_LT(robot.q, 1e-5);
+  EXPECT_GT(heavy.q, 5.0 * robot.q);  // 16 x here; without the robot's terms in the prediction, both ~1e-11
 }
 
 TEST(StatePredictor, OffTheLawRunsOnTheMeasuredState) {
