@@ -34,7 +34,7 @@ py::dict solve(const MatrixXd& H, const VectorXd& g, const std::optional<MatrixX
                const std::optional<VectorXd>& b_eq, const std::optional<MatrixXd>& A,
                const std::optional<VectorXd>& lower, const std::optional<VectorXd>& upper,
                const std::optional<VectorXd>& x_lower, const std::optional<VectorXd>& x_upper, double elastic_weight,
-               int max_iterations, int repeat) {
+               int max_iterations, int repeat, const std::optional<MatrixXd>& inverse_factor) {
   const int n = static_cast<int>(g.size());
   const int me = A_eq ? static_cast<int>(A_eq->rows()) : 0;
   const int m = A ? static_cast<int>(A->rows()) : 0;
@@ -62,12 +62,14 @@ py::dict solve(const MatrixXd& H, const VectorXd& g, const std::optional<MatrixX
   p.x_upper = or_default(x_upper, VectorXd(VectorXd::Constant(n, inf)));
   check_shape("x_lower", p.x_lower.size(), 1, n, 1);
   check_shape("x_upper", p.x_upper.size(), 1, n, 1);
+  if (inverse_factor) check_shape("inverse_factor", inverse_factor->rows(), inverse_factor->cols(), n, n);
   qp::Settings settings;
   settings.elastic_weight = elastic_weight;
   settings.max_iterations = max_iterations;
   qp::Solver solver(qp::Sizes{n, me, m}, settings);
   std::vector<int> iterations;
-  for (int k = 0; k < std::max(repeat, 1); ++k) iterations.push_back(solver.solve(p).iterations);
+  for (int k = 0; k < std::max(repeat, 1); ++k)
+    iterations.push_back((inverse_factor ? solver.solve(p, *inverse_factor) : solver.solve(p)).iterations);
   const qp::Result& r = solver.result();
   py::dict out;
   out["x"] = r.x;
@@ -86,10 +88,11 @@ void bind_qp(py::module_& m) {
         py::arg("b_eq") = py::none(), py::arg("A") = py::none(), py::arg("lower") = py::none(),
         py::arg("upper") = py::none(), py::arg("x_lower") = py::none(), py::arg("x_upper") = py::none(),
         py::arg("elastic_weight") = qp::Settings{}.elastic_weight, py::arg("max_iterations") = 0,
-        py::arg("repeat") = 1,
+        py::arg("repeat") = 1, py::arg("inverse_factor") = py::none(),
         R"(Solves min ½xᵀHx + gᵀx s.t. A_eq x = b_eq, lower ≤ A x ≤ upper, x_lower ≤ x ≤ x_upper with the
 controller's dense Goldfarb–Idnani solver (docs/constraints.md). Missing sides are ±inf. repeat > 1
 solves again with the last active set as warm start (iterations lists each solve's count).
+inverse_factor: any F with F Fᵀ = H⁻¹, which the solver then starts from instead of factorising H.
 Returns {x, status, iterations, active (one-sided ids), objective, violation}; status is
 "optimal", "least_violation" (rows infeasible: the elastic problem's minimiser, weight
 elastic_weight × mean diag H), "infeasible", "max_iterations" or "invalid".)");

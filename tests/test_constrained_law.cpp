@@ -50,6 +50,60 @@ TEST(ConstrainedLaw, EqualsTheUnconstrainedLawWhenNothingIsActive) {
   EXPECT_GE(inactive, 48) << "the bench states are meant to be mostly inside every limit";
 }
 
+// The factor of H⁻¹ the law builds from the operational space's blocks (F Fᵀ = H⁻¹, so the solver
+// factorises nothing) inverts the H it hands the solver, for the exact Λ and a damped one (another S
+// than (w − 1) (J A⁻¹ Jᵀ)⁻¹), at several task weights, on the bench's near-limit states (every
+// family on); and the torques equal those the solver gets by factorising H itself.
+TEST(ConstrainedLaw, ObjectiveFactorInvertsTheObjective) {
+  const DualArmSetup setup = load_dual_arm_setup(reference_setup());
+  DualArm arms = make_dual_arm(setup, ArmBackend::fast);
+  const HybridControllerConfig base = bench::bench_constrained_config(arms, setup);
+  HybridController drawing(arms, base);
+  drawing.reset(bench::bench_inputs(arms, 1)[0].q);
+  int drawn = 0;
+  const std::vector<bench::CycleInput> inputs = bench::near_limit_inputs(arms, drawing, 16, &drawn);
+  for (const SingularityHandling handling : {SingularityHandling::none, SingularityHandling::damped}) {
+    for (const double weight : {1.0, 100.0, 1e4}) {
+      HybridControllerConfig config = base;
+      config.op.singularity = handling;
+      config.op.min_eigenvalue = 0.05;  // damped: Λ = (Λ⁻¹ + 0.05 I)⁻¹, far from the exact one
+      config.constraints.task_weight = weight;
+      HybridController law(arms, config);
+      int compared = 0, regularised = 0;
+      for (const bench::CycleInput& in : inputs) {
+        law.reset(in.q);
+        if (in.posture.size() > 0) law.set_posture(in.posture);
+        const VectorX tau = law.step(in.q, in.dq, in.ft, in.target, &in.absolute);
+        const ConstraintData& k = law.data().constraints;
+        ASSERT_TRUE(k.has_objective_factor) << "regular states: the factor is always there";
+        const MatrixX& F = k.objective_factor;
+        // Fᵀ H F = I is F Fᵀ = H⁻¹ in H's own metric (H's condition number is up to 4e7 here).
+        const MatrixX identity = F.transpose() * k.problem.H * F;
+        EXPECT_LE((identity - MatrixX::Identity(14, 14)).cwiseAbs().maxCoeff(), 1e-9)
+            << "weight " << weight << ", handling " << static_cast<int>(handling);
+        regularised += law.data().relative.op.regularised;
+        if (k.active == 0) continue;
+        // The last QP of the cycle solved from the solver's own factorisation of H: the same
+        // torques, objective and feasibility.
+        qp::Solver own(k.problem.sizes());
+        const qp::Result& r = own.solve(k.problem);
+        const qp::Result& ours = k.solver.result();
+        ASSERT_EQ(r.status, k.status);
+        EXPECT_NEAR(ours.objective, r.objective, 1e-9 * (1.0 + std::abs(r.objective)));
+        EXPECT_LE(ours.violation, r.violation + 1e-9);
+        const VectorX tau_own = k.tau_unconstrained + r.x;
+        EXPECT_LE((tau_own - tau).cwiseAbs().maxCoeff(), 1e-7 * (1.0 + tau.cwiseAbs().maxCoeff()))
+            << "weight " << weight << ", " << qp::status_name(r.status);
+        ++compared;
+      }
+      std::printf("weight %g, singularity handling %d: %zu states (%d with Λ regularised), %d with active limits "
+                  "compared\n", weight, static_cast<int>(handling), inputs.size(), regularised, compared);
+      EXPECT_GE(compared, 8);
+      if (handling == SingularityHandling::damped) EXPECT_EQ(regularised, static_cast<int>(inputs.size()));
+    }
+  }
+}
+
 // Perfect-model closed loop: q̈ = A⁻¹ (τ − h − g) held over each period, as the law predicts it.
 struct Loop {
   DualArm arms = make_dual_arm(load_dual_arm_setup(reference_setup()), ArmBackend::fast);

@@ -84,12 +84,70 @@ void objective(double task_weight, const Matrix6& task_inertia, ConstraintData& 
   const ConstMap<6, N> T(data.task_map.data(), 6, n);
   MutableMap<N, 6> W(data.weighted_task.data(), n, 6);
   const Matrix6 scaled = (task_weight - 1.0) * task_inertia;
+  data.task_metric = scaled;
   W.noalias() = T.transpose().lazyProduct(scaled);
   MutableMap<N, N> H(data.problem.H.data(), n, n);
   const ConstMap<N, N> inverse(data.inverse_inertia.data(), n, n);
   for (int c = 0; c < n; ++c) {
     for (int r = c; r < n; ++r) H(r, c) = H(c, r) = W.row(r).dot(T.col(c)) + inverse(r, c);
   }
+}
+
+// F with F Fᵀ = H⁻¹ for the objective H = A⁻¹ + Tᵀ S T (T = J A⁻¹, S = data.task_metric), so
+// that the solver factorises nothing. With A = L Lᵀ per arm and Z = J L⁻ᵀ (the half-solved
+// Jacobian), H = L⁻ᵀ (I + Zᵀ S Z) L⁻¹. With Z Zᵀ = Rᵀ R, Q = R⁻ᵀ Z has orthonormal rows and
+// Zᵀ S Z = Qᵀ K Q, K = R S Rᵀ; with C Cᵀ = (I + K)⁻¹, F₀ = I + Qᵀ (C − I) Q has
+// F₀ F₀ᵀ = (I − QᵀQ) + Qᵀ (I + K)⁻¹ Q = (I + Zᵀ S Z)⁻¹, so F = L F₀ = L + Jᵀ M Z with
+// M = R⁻¹ (C − I) R⁻ᵀ (L Zᵀ = Jᵀ). Holds for any symmetric S with H positive definite (then
+// I + K is). False where Z Zᵀ or I + K is not numerically positive definite: the solver then
+// factorises H itself.
+// X = L⁻¹ of a 6 x 6 lower triangular L (plain loops: Eigen's triangular kernels allocate at
+// run time sizes and are made for large blocks).
+Matrix6 lower_inverse(const Matrix6& L) {
+  Matrix6 X = Matrix6::Zero();
+  for (int c = 0; c < 6; ++c) {
+    X(c, c) = 1.0 / L(c, c);
+    for (int i = c + 1; i < 6; ++i) {
+      double v = 0.0;
+      for (int k = c; k < i; ++k) v -= L(i, k) * X(k, c);
+      X(i, c) = v / L(i, i);
+    }
+  }
+  return X;
+}
+
+template <int Ni>
+bool objective_factor(const MatrixX& cholesky_A, const MatrixX& cholesky_B, const Matrix6X& z_A_in,
+                      const Matrix6X& z_B_in, const Matrix6X& jacobian, ConstraintData& data) {
+  constexpr int N = Ni == Eigen::Dynamic ? Eigen::Dynamic : 2 * Ni;
+  const int nA = static_cast<int>(z_A_in.cols()), nB = static_cast<int>(z_B_in.cols());
+  const ConstMap<6, Ni> z_A(z_A_in.data(), 6, nA), z_B(z_B_in.data(), 6, nB);
+  const Matrix6 gram = z_A.lazyProduct(z_A.transpose()) + z_B.lazyProduct(z_B.transpose());
+  const Eigen::LLT<Matrix6> g_llt(gram);  // gram = Lg Lgᵀ, R = Lgᵀ
+  if (g_llt.info() != Eigen::Success) return false;
+  const Matrix6 Lg = g_llt.matrixL();
+  if (!(Lg.diagonal().minCoeff() > 1e-7 * Lg.diagonal().maxCoeff())) return false;  // J near rank loss
+  Matrix6 K = Lg.transpose().lazyProduct(data.task_metric.lazyProduct(Lg).eval());
+  K.diagonal().array() += 1.0;
+  const Eigen::LLT<Matrix6> k_llt(K);  // I + K = Lk Lkᵀ, C = Lk⁻ᵀ
+  if (k_llt.info() != Eigen::Success) return false;
+  const Matrix6 Lk = k_llt.matrixL();
+  Matrix6 c_minus_identity = lower_inverse(Lk).transpose();
+  c_minus_identity.diagonal().array() -= 1.0;
+  const Matrix6 Lg_inverse = lower_inverse(Lg);  // R⁻¹ = Lg⁻ᵀ
+  const Matrix6 M = Lg_inverse.transpose().lazyProduct(c_minus_identity.lazyProduct(Lg_inverse).eval());
+  MutableMap<N, 6> W(data.weighted_task.data(), nA + nB, 6);  // Jᵀ M (the objective is done with it)
+  W.noalias() = ConstMap<6, N>(jacobian.data(), 6, nA + nB).transpose().lazyProduct(M);
+  MutableMap<N, N> F(data.objective_factor.data(), nA + nB, nA + nB);
+  F.leftCols(nA).noalias() = W.lazyProduct(z_A);
+  F.rightCols(nB).noalias() = W.lazyProduct(z_B);
+  for (int c = 0; c < nA; ++c) {
+    for (int r = c; r < nA; ++r) F(r, c) += cholesky_A(r, c);
+  }
+  for (int c = 0; c < nB; ++c) {
+    for (int r = c; r < nB; ++r) F(nA + r, nA + c) += cholesky_B(r, c);
+  }
+  return true;
 }
 
 }  // namespace
@@ -114,6 +172,7 @@ ConstraintData::ConstraintData(const ConstraintConfig& config, int dof_A, int do
       inverse_inertia(MatrixX::Zero(dof_A + dof_B, dof_A + dof_B)),
       task_map(Matrix6X::Zero(6, dof_A + dof_B)),
       weighted_task(MatrixX6::Zero(dof_A + dof_B, 6)),
+      objective_factor(MatrixX::Zero(dof_A + dof_B, dof_A + dof_B)),
       drift(VectorX::Zero(dof_A + dof_B)),
       free_acceleration(VectorX::Zero(dof_A + dof_B)),
       tau_unconstrained(VectorX::Zero(dof_A + dof_B)),
@@ -218,10 +277,15 @@ void constrain_torques(const ConstraintConfig& c, double rate_hz, const VectorX&
     arm_blocks<7>(relative.cholesky_A, relative.cholesky_reciprocal_A, relative.half_solved_j_A, 0, data);
     arm_blocks<7>(relative.cholesky_B, relative.cholesky_reciprocal_B, relative.half_solved_j_B, nA, data);
     objective<14>(c.task_weight, relative.op.inertia, data);
+    data.has_objective_factor = objective_factor<7>(relative.cholesky_A, relative.cholesky_B, relative.half_solved_j_A,
+                                                     relative.half_solved_j_B, relative.op.jacobian, data);
   } else {
     arm_blocks<Eigen::Dynamic>(relative.cholesky_A, relative.cholesky_reciprocal_A, relative.half_solved_j_A, 0, data);
     arm_blocks<Eigen::Dynamic>(relative.cholesky_B, relative.cholesky_reciprocal_B, relative.half_solved_j_B, nA, data);
     objective<Eigen::Dynamic>(c.task_weight, relative.op.inertia, data);
+    data.has_objective_factor =
+        objective_factor<Eigen::Dynamic>(relative.cholesky_A, relative.cholesky_B, relative.half_solved_j_A,
+                                         relative.half_solved_j_B, relative.op.jacobian, data);
   }
   data.drift.head(nA) = arm_A.coriolis + arm_A.gravity;
   data.drift.tail(nB) = arm_B.coriolis + arm_B.gravity;
@@ -273,12 +337,15 @@ void constrain_torques(const ConstraintConfig& c, double rate_hz, const VectorX&
   // is the solution with every pair a row (least violation too: an absent row that holds adds
   // no slack). Each round adds a row, so the rounds are bounded.
   int iterations = 0;
-  const qp::Result* solved_result = &data.solver.solve(p);
+  const auto solve = [&data, &p]() -> const qp::Result& {
+    return data.has_objective_factor ? data.solver.solve(p, data.objective_factor) : data.solver.solve(p);
+  };
+  const qp::Result* solved_result = &solve();
   iterations += solved_result->iterations;
   while (lazy_pairs &&
          (solved_result->status == qp::Status::optimal || solved_result->status == qp::Status::least_violation) &&
          arm_distance_add_violated(c.geometry, solved_result->x, data.inverse_inertia, n, p, data.arm_distance) > 0) {
-    solved_result = &data.solver.solve(p);
+    solved_result = &solve();
     iterations += solved_result->iterations;
   }
   const qp::Result& r = *solved_result;

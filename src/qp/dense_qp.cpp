@@ -49,6 +49,9 @@ struct DualActiveSet {
   double r_norm = 1.0;
   bool dependent = false;  // of the last directions()
   int equalities_active = 0;  // equalities in the active set (dependent ones are left out)
+  // A caller-given F with F Fᵀ = H⁻¹ for the leading given_n variables (null: factorise G).
+  const MatrixXd* given_factor = nullptr;
+  int given_n = 0;
 
   // A cheap necessary condition for G > 0, for the solve that skips the factorisation.
   bool positive_diagonal() const {
@@ -97,6 +100,22 @@ struct DualActiveSet {
       for (int k = i + 1; k < n; ++k) v -= G(k, i) * x(k);
       x(i) = v * inverse_diagonal(i);
     }
+    return true;
+  }
+
+  // J = blkdiag(F, G's diagonal beyond F to the power −½) from the given F (the elastic phase's
+  // slacks: their block of G is diagonal), x = −J Jᵀ g0.
+  bool use_factor() {
+    const int m = given_n;
+    J.topLeftCorner(n, n).setZero();
+    J.topLeftCorner(m, m) = *given_factor;
+    for (int i = m; i < n; ++i) {
+      if (!(G(i, i) > 0.0)) return false;
+      J(i, i) = 1.0 / std::sqrt(G(i, i));
+    }
+    z.head(n).noalias() = J.topLeftCorner(n, n).transpose() * g0.head(n);
+    x.head(n).noalias() = J.topLeftCorner(n, n) * z.head(n);  // a negated product would be a temporary
+    x.head(n) = -x.head(n);
     return true;
   }
 
@@ -258,7 +277,7 @@ struct DualActiveSet {
       slacks();
       if (most_violated() < 0) return positive_diagonal() ? Outcome::solved : Outcome::not_positive_definite;
     }
-    if (!factor()) return Outcome::not_positive_definite;
+    if (!(given_factor ? use_factor() : factor())) return Outcome::not_positive_definite;
     for (int i = 0; i < me; ++i) {
       const auto normal = CE.col(i);
       d.head(n).noalias() = J.topLeftCorner(n, n).transpose() * normal.head(n);
@@ -493,7 +512,7 @@ struct Solver::Impl {
     return worst;
   }
 
-  const Result& solve(const Problem& pb) {
+  const Result& solve(const Problem& pb, const MatrixXd* factor) {
     const Sizes s = pb.sizes();
     if (s.variables != sizes.variables || s.equalities != sizes.equalities || s.rows != sizes.rows ||
         pb.H.rows() != s.variables || pb.H.cols() != s.variables || pb.A_eq.rows() != s.equalities ||
@@ -502,9 +521,15 @@ struct Solver::Impl {
       throw Error("qp: the problem's sizes differ from the solver's (" + std::to_string(sizes.variables) +
                   " variables, " + std::to_string(sizes.equalities) + " equalities, " + std::to_string(sizes.rows) +
                   " rows)");
+    if (factor && (factor->rows() != s.variables || factor->cols() != s.variables))
+      throw Error("qp: the given factor of H's inverse must be " + std::to_string(s.variables) + " x " +
+                  std::to_string(s.variables) + " (got " + std::to_string(factor->rows()) + " x " +
+                  std::to_string(factor->cols()) + ")");
     result.iterations = 0;
     result.active = 0;
-    if (!valid(pb)) {
+    core.given_factor = factor;
+    core.given_n = s.variables;
+    if (!valid(pb) || (factor && !factor->allFinite())) {
       result.x.setZero();
       result.status = Status::invalid;
       result.objective = 0.0;
@@ -554,7 +579,10 @@ Solver& Solver::operator=(const Solver& other) {
   return *this;
 }
 
-const Result& Solver::solve(const Problem& problem) { return impl_->solve(problem); }
+const Result& Solver::solve(const Problem& problem) { return impl_->solve(problem, nullptr); }
+const Result& Solver::solve(const Problem& problem, const MatrixXd& inverse_factor) {
+  return impl_->solve(problem, &inverse_factor);
+}
 const Result& Solver::result() const { return impl_->result; }
 const Sizes& Solver::sizes() const { return impl_->sizes; }
 const Settings& Solver::settings() const { return impl_->settings; }

@@ -75,6 +75,16 @@ def test_random(seed):
     ours = reldyn.solve_qp(**p)
     check(ours, *reference(**p))
     assert ours["violation"] < 1e-9
+    # The same from a caller-given factor of H⁻¹ (not triangular: L⁻ᵀ times an orthogonal matrix).
+    given = reldyn.solve_qp(**p, inverse_factor=inverse_factor(rng, p["H"]))
+    check(given, *reference(**p))
+    assert given["violation"] < 1e-9
+
+
+def inverse_factor(rng, H):
+    """Some F with F Fᵀ = H⁻¹, not the solver's own triangular one."""
+    Q, _ = np.linalg.qr(rng.standard_normal(H.shape))
+    return np.linalg.inv(np.linalg.cholesky(H)).T @ Q
 
 
 def test_mixed_active_sets_are_exercised():
@@ -149,6 +159,8 @@ def test_infeasible_rows_give_the_least_violation(seed, weight):
     ours = reldyn.solve_qp(**p, elastic_weight=weight)
     check(ours, *elastic_reference(p, weight), status="least_violation")
     assert ours["violation"] > 0.1
+    given = reldyn.solve_qp(**p, elastic_weight=weight, inverse_factor=inverse_factor(rng, p["H"]))
+    check(given, *elastic_reference(p, weight), status="least_violation")
 
 
 def test_hard_constraints_that_contradict_are_reported():
@@ -161,6 +173,8 @@ def test_bad_input():
     assert reldyn.solve_qp(np.diag([1.0, -1.0]), np.zeros(2))["status"] == "invalid"
     assert reldyn.solve_qp(np.eye(2), np.array([0.0, np.nan]))["status"] == "invalid"
     assert reldyn.solve_qp(np.eye(2), np.zeros(2), x_lower=np.ones(2), x_upper=np.zeros(2))["status"] == "invalid"
+    with pytest.raises(reldyn.Error, match="inverse_factor must be 2 x 2"):
+        reldyn.solve_qp(np.eye(2), np.zeros(2), inverse_factor=np.eye(3))
     with pytest.raises(reldyn.Error, match="A must be 3 x 2"):
         reldyn.solve_qp(np.eye(2), np.zeros(2), A=np.ones((3, 3)))
 

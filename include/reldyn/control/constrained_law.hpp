@@ -78,7 +78,10 @@ struct ConstraintData {
   MatrixX inverse_cholesky;     ///< blkdiag(L_A⁻¹, L_B⁻¹) of the arms' A_i = L_i L_iᵀ
   MatrixX inverse_inertia;      ///< A⁻¹ = blkdiag(A_A⁻¹, A_B⁻¹)
   Matrix6X task_map;            ///< J A⁻¹
-  MatrixX6 weighted_task;       ///< (J A⁻¹)ᵀ Λ
+  MatrixX6 weighted_task;       ///< (J A⁻¹)ᵀ S (scratch)
+  Matrix6 task_metric = Matrix6::Zero();  ///< S = (w − 1) Λ: H = A⁻¹ + (J A⁻¹)ᵀ S (J A⁻¹)
+  MatrixX objective_factor;     ///< F with F Fᵀ = H⁻¹, from the arms' factors (the solver starts from it)
+  bool has_objective_factor = false;  ///< false: J near rank loss, the solver factorises H
   VectorX drift;                ///< h + g + friction compensated
   VectorX free_acceleration;    ///< q̈ of τ_u
   VectorX tau_unconstrained;    ///< τ_u

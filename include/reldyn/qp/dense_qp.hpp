@@ -18,6 +18,8 @@
 ///
 /// With g = 0, no equalities and x = 0 violating nothing, x = 0 is returned without factorising H
 /// (the controller's cycles with no limit active); H is then checked only for a positive diagonal.
+/// A caller that knows a factor of H⁻¹ (any F with F Fᵀ = H⁻¹) can give it to solve(): H is then
+/// not factorised at all, only read for the result's objective.
 ///
 /// Eigen only (no reldyn_core dependency beyond reldyn/core/error.hpp).
 #pragma once
@@ -91,6 +93,11 @@ class Solver {
   /// Solves; the problem must have this solver's sizes (throws reldyn::Error otherwise, the one
   /// check that can throw). Allocation-free.
   const Result& solve(const Problem& problem);
+  /// The same with a caller-given factor: `inverse_factor` (variables × variables) is any F with
+  /// F Fᵀ = H⁻¹ (e.g. L⁻ᵀ for H = L Lᵀ), which the method starts from instead of factorising H.
+  /// It must be the problem's H's (not checked beyond its size and finiteness: a wrong factor
+  /// solves another problem); a size mismatch throws reldyn::Error. Allocation-free.
+  const Result& solve(const Problem& problem, const Eigen::MatrixXd& inverse_factor);
   const Result& result() const;
   const Sizes& sizes() const;
   const Settings& settings() const;
