@@ -345,7 +345,11 @@ void constrain_torques(const ConstraintConfig& c, double rate_hz, const VectorX&
   while (lazy_pairs &&
          (solved_result->status == qp::Status::optimal || solved_result->status == qp::Status::least_violation) &&
          arm_distance_add_violated(c.geometry, solved_result->x, data.inverse_inertia, n, p, data.arm_distance) > 0) {
-    solved_result = &solve();
+    // Rows added to infeasible rows are infeasible: straight to the least-violation problem.
+    if (solved_result->status == qp::Status::least_violation)
+      solved_result = &data.solver.solve_least_violation(p, data.has_objective_factor ? &data.objective_factor : nullptr);
+    else
+      solved_result = &solve();
     iterations += solved_result->iterations;
   }
   const qp::Result& r = *solved_result;

@@ -383,9 +383,11 @@ struct Solver::Impl {
         // The elastic phase's problem is the largest: a slack per row, a bound per slack.
         core(s.variables + s.rows, s.equalities, 3 * s.rows + 2 * s.variables),
         was_active(2 * s.rows + 2 * s.variables),
+        phase_one(2 * s.rows + 2 * s.variables),
         active_ids(2 * s.rows + 2 * s.variables) {
     result.x = VectorXd::Zero(s.variables);
     was_active.setZero();
+    phase_one.setZero();
     if (settings.max_iterations <= 0) settings.max_iterations = 3 * (s.variables + 2 * s.rows) + 10;
   }
 
@@ -393,13 +395,17 @@ struct Solver::Impl {
   Settings settings;
   DualActiveSet core;
   VectorXi was_active;  // per one-sided id: active in the last solve (the warm start)
+  // Per one-sided id: in the first phase's active set when it found the rows infeasible, or the
+  // constraint it could not add (the elastic phase's warm start).
+  VectorXi phase_one;
+  bool elastic_pass = false;
   VectorXi active_ids;
   Result result;
 
   void add_column(int& k, int id, double c0, double tolerance_scale, double norm) {
     core.c0(k) = c0;
     core.id(k) = id;
-    core.preferred(k) = id >= 0 ? was_active(id) : 0;
+    core.preferred(k) = id >= 0 ? (was_active(id) | (elastic_pass ? phase_one(id) : 0)) : 0;
     core.tolerance(k) = settings.tolerance * (1.0 + std::abs(c0)) * tolerance_scale;
     core.inverse_norm(k) = 1.0 / std::max(norm, 1e-300);
     ++k;
@@ -462,7 +468,9 @@ struct Solver::Impl {
         add_column(k, 2 * i + side, -sign * bound, std::max(row_norm, 1e-300),
                    elastic ? std::sqrt(row_norm * row_norm + 1.0) : row_norm);
       }
-      if (elastic) add_bound(k, kNotReported, slack++, 1.0, 0.0);
+      // No bound s ≥ 0: a negative slack only tightens its row and costs ½ρs², so the elastic
+      // problem's minimiser has s ≥ 0 without it, and the method need not add and drop it.
+      if (elastic) ++slack;
     }
     for (int j = 0; j < n; ++j) {
       for (int side = 0; side < 2; ++side) {
@@ -512,7 +520,7 @@ struct Solver::Impl {
     return worst;
   }
 
-  const Result& solve(const Problem& pb, const MatrixXd* factor) {
+  const Result& solve(const Problem& pb, const MatrixXd* factor, bool elastic_only = false) {
     const Sizes s = pb.sizes();
     if (s.variables != sizes.variables || s.equalities != sizes.equalities || s.rows != sizes.rows ||
         pb.H.rows() != s.variables || pb.H.cols() != s.variables || pb.A_eq.rows() != s.equalities ||
@@ -536,12 +544,24 @@ struct Solver::Impl {
       result.violation = kInf;
       return result;
     }
-    build(pb, false);
     using Outcome = DualActiveSet::Outcome;
-    Outcome outcome = core.solve(settings.max_iterations, result.iterations);
+    Outcome outcome = Outcome::infeasible;
     Status status = Status::optimal;
+    if (!elastic_only) {
+      build(pb, false);
+      outcome = core.solve(settings.max_iterations, result.iterations);
+    }
     if (outcome == Outcome::infeasible) {
+      // The elastic problem's solution keeps most of what made the rows infeasible active: it
+      // adds those first.
+      for (int i = core.equalities_active; !elastic_only && i <= core.iq; ++i) {
+        const int id = core.id(core.active(i));
+        if (id >= 0) phase_one(id) = 1;
+      }
+      elastic_pass = true;
       build(pb, true);
+      elastic_pass = false;
+      phase_one.setZero();
       outcome = core.solve(settings.max_iterations, result.iterations);
       status = Status::least_violation;
     }
@@ -582,6 +602,9 @@ Solver& Solver::operator=(const Solver& other) {
 const Result& Solver::solve(const Problem& problem) { return impl_->solve(problem, nullptr); }
 const Result& Solver::solve(const Problem& problem, const MatrixXd& inverse_factor) {
   return impl_->solve(problem, &inverse_factor);
+}
+const Result& Solver::solve_least_violation(const Problem& problem, const MatrixXd* inverse_factor) {
+  return impl_->solve(problem, inverse_factor, true);
 }
 const Result& Solver::result() const { return impl_->result; }
 const Sizes& Solver::sizes() const { return impl_->sizes; }

@@ -98,6 +98,11 @@ class Solver {
   /// It must be the problem's H's (not checked beyond its size and finiteness: a wrong factor
   /// solves another problem); a size mismatch throws reldyn::Error. Allocation-free.
   const Result& solve(const Problem& problem, const Eigen::MatrixXd& inverse_factor);
+  /// Solves the elastic problem directly (status least_violation), without first trying the
+  /// rows as hard constraints: for a caller who knows they are infeasible, e.g. rows added to a
+  /// problem whose last solve was least_violation (a superset of infeasible rows is infeasible),
+  /// where it gives what solve() would. inverse_factor: as above, or null. Allocation-free.
+  const Result& solve_least_violation(const Problem& problem, const Eigen::MatrixXd* inverse_factor = nullptr);
   const Result& result() const;
   const Sizes& sizes() const;
   const Settings& settings() const;
