@@ -49,6 +49,9 @@ struct DualActiveSet {
   double r_norm = 1.0;
   bool dependent = false;  // of the last directions()
   int equalities_active = 0;  // equalities in the active set (dependent ones are left out)
+  // A caller-given F with F Fᵀ = H⁻¹ for the leading given_n variables (null: factorise G).
+  const MatrixXd* given_factor = nullptr;
+  int given_n = 0;
 
   // A cheap necessary condition for G > 0, for the solve that skips the factorisation.
   bool positive_diagonal() const {
@@ -97,6 +100,22 @@ struct DualActiveSet {
       for (int k = i + 1; k < n; ++k) v -= G(k, i) * x(k);
       x(i) = v * inverse_diagonal(i);
     }
+    return true;
+  }
+
+  // J = blkdiag(F, G's diagonal beyond F to the power −½) from the given F (the elastic phase's
+  // slacks: their block of G is diagonal), x = −J Jᵀ g0.
+  bool use_factor() {
+    const int m = given_n;
+    J.topLeftCorner(n, n).setZero();
+    J.topLeftCorner(m, m) = *given_factor;
+    for (int i = m; i < n; ++i) {
+      if (!(G(i, i) > 0.0)) return false;
+      J(i, i) = 1.0 / std::sqrt(G(i, i));
+    }
+    z.head(n).noalias() = J.topLeftCorner(n, n).transpose() * g0.head(n);
+    x.head(n).noalias() = J.topLeftCorner(n, n) * z.head(n);  // a negated product would be a temporary
+    x.head(n) = -x.head(n);
     return true;
   }
 
@@ -258,7 +277,7 @@ struct DualActiveSet {
       slacks();
       if (most_violated() < 0) return positive_diagonal() ? Outcome::solved : Outcome::not_positive_definite;
     }
-    if (!factor()) return Outcome::not_positive_definite;
+    if (!(given_factor ? use_factor() : factor())) return Outcome::not_positive_definite;
     for (int i = 0; i < me; ++i) {
       const auto normal = CE.col(i);
       d.head(n).noalias() = J.topLeftCorner(n, n).transpose() * normal.head(n);
@@ -364,9 +383,11 @@ struct Solver::Impl {
         // The elastic phase's problem is the largest: a slack per row, a bound per slack.
         core(s.variables + s.rows, s.equalities, 3 * s.rows + 2 * s.variables),
         was_active(2 * s.rows + 2 * s.variables),
+        phase_one(2 * s.rows + 2 * s.variables),
         active_ids(2 * s.rows + 2 * s.variables) {
     result.x = VectorXd::Zero(s.variables);
     was_active.setZero();
+    phase_one.setZero();
     if (settings.max_iterations <= 0) settings.max_iterations = 3 * (s.variables + 2 * s.rows) + 10;
   }
 
@@ -374,13 +395,17 @@ struct Solver::Impl {
   Settings settings;
   DualActiveSet core;
   VectorXi was_active;  // per one-sided id: active in the last solve (the warm start)
+  // Per one-sided id: in the first phase's active set when it found the rows infeasible, or the
+  // constraint it could not add (the elastic phase's warm start).
+  VectorXi phase_one;
+  bool elastic_pass = false;
   VectorXi active_ids;
   Result result;
 
   void add_column(int& k, int id, double c0, double tolerance_scale, double norm) {
     core.c0(k) = c0;
     core.id(k) = id;
-    core.preferred(k) = id >= 0 ? was_active(id) : 0;
+    core.preferred(k) = id >= 0 ? (was_active(id) | (elastic_pass ? phase_one(id) : 0)) : 0;
     core.tolerance(k) = settings.tolerance * (1.0 + std::abs(c0)) * tolerance_scale;
     core.inverse_norm(k) = 1.0 / std::max(norm, 1e-300);
     ++k;
@@ -443,7 +468,9 @@ struct Solver::Impl {
         add_column(k, 2 * i + side, -sign * bound, std::max(row_norm, 1e-300),
                    elastic ? std::sqrt(row_norm * row_norm + 1.0) : row_norm);
       }
-      if (elastic) add_bound(k, kNotReported, slack++, 1.0, 0.0);
+      // No bound s ≥ 0: a negative slack only tightens its row and costs ½ρs², so the elastic
+      // problem's minimiser has s ≥ 0 without it, and the method need not add and drop it.
+      if (elastic) ++slack;
     }
     for (int j = 0; j < n; ++j) {
       for (int side = 0; side < 2; ++side) {
@@ -493,7 +520,7 @@ struct Solver::Impl {
     return worst;
   }
 
-  const Result& solve(const Problem& pb) {
+  const Result& solve(const Problem& pb, const MatrixXd* factor, bool elastic_only = false) {
     const Sizes s = pb.sizes();
     if (s.variables != sizes.variables || s.equalities != sizes.equalities || s.rows != sizes.rows ||
         pb.H.rows() != s.variables || pb.H.cols() != s.variables || pb.A_eq.rows() != s.equalities ||
@@ -502,21 +529,39 @@ struct Solver::Impl {
       throw Error("qp: the problem's sizes differ from the solver's (" + std::to_string(sizes.variables) +
                   " variables, " + std::to_string(sizes.equalities) + " equalities, " + std::to_string(sizes.rows) +
                   " rows)");
+    if (factor && (factor->rows() != s.variables || factor->cols() != s.variables))
+      throw Error("qp: the given factor of H's inverse must be " + std::to_string(s.variables) + " x " +
+                  std::to_string(s.variables) + " (got " + std::to_string(factor->rows()) + " x " +
+                  std::to_string(factor->cols()) + ")");
     result.iterations = 0;
     result.active = 0;
-    if (!valid(pb)) {
+    core.given_factor = factor;
+    core.given_n = s.variables;
+    if (!valid(pb) || (factor && !factor->allFinite())) {
       result.x.setZero();
       result.status = Status::invalid;
       result.objective = 0.0;
       result.violation = kInf;
       return result;
     }
-    build(pb, false);
     using Outcome = DualActiveSet::Outcome;
-    Outcome outcome = core.solve(settings.max_iterations, result.iterations);
+    Outcome outcome = Outcome::infeasible;
     Status status = Status::optimal;
+    if (!elastic_only) {
+      build(pb, false);
+      outcome = core.solve(settings.max_iterations, result.iterations);
+    }
     if (outcome == Outcome::infeasible) {
+      // The elastic problem's solution keeps most of what made the rows infeasible active: it
+      // adds those first.
+      for (int i = core.equalities_active; !elastic_only && i <= core.iq; ++i) {
+        const int id = core.id(core.active(i));
+        if (id >= 0) phase_one(id) = 1;
+      }
+      elastic_pass = true;
       build(pb, true);
+      elastic_pass = false;
+      phase_one.setZero();
       outcome = core.solve(settings.max_iterations, result.iterations);
       status = Status::least_violation;
     }
@@ -554,7 +599,13 @@ Solver& Solver::operator=(const Solver& other) {
   return *this;
 }
 
-const Result& Solver::solve(const Problem& problem) { return impl_->solve(problem); }
+const Result& Solver::solve(const Problem& problem) { return impl_->solve(problem, nullptr); }
+const Result& Solver::solve(const Problem& problem, const MatrixXd& inverse_factor) {
+  return impl_->solve(problem, &inverse_factor);
+}
+const Result& Solver::solve_least_violation(const Problem& problem, const MatrixXd* inverse_factor) {
+  return impl_->solve(problem, inverse_factor, true);
+}
 const Result& Solver::result() const { return impl_->result; }
 const Sizes& Solver::sizes() const { return impl_->sizes; }
 const Settings& Solver::settings() const { return impl_->settings; }
