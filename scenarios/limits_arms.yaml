@@ -71,7 +71,6 @@ configurations:
       torque: true
       latency_cycles: 1   # the plant's FRI latency
       arm_distance: {min_m: 0.06, pairs: auto}   # 1 cm above the 5 cm to keep: the model is not the plant
-      task_weight: 1      # the joint inertia's metric: with the default 1e4 these runs diverge (docs/constraints.md)
   constrained_1khz:
     jacobian: relative
     inertia: exact
@@ -95,7 +94,6 @@ configurations:
       torque: true
       latency_cycles: 1   # the plant's FRI latency
       arm_distance: {min_m: 0.06, pairs: auto}   # 1 cm above the 5 cm to keep: the model is not the plant
-      task_weight: 1      # the joint inertia's metric: with the default 1e4 these runs diverge (docs/constraints.md)
 runs:
   - {configuration: [unconstrained, constrained], rate_hz: 125, disturbance: none}
   - {configuration: constrained_1khz, rate_hz: 1000, disturbance: none}

@@ -2,6 +2,7 @@
 // is active, and joint position, velocity and torque limits kept in a closed loop under a perfect
 // model where the unconstrained law breaks them.
 #include <Eigen/Cholesky>
+#include <Eigen/Eigenvalues>
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -200,6 +201,55 @@ TEST(ConstrainedLaw, CountsTheExternalTorqueItIsGiven) {
   EXPECT_TRUE(controller.data().constraints.external_torque.isZero(0.0));
 }
 
+// The task's metric S (H = A⁻¹ + (J A⁻¹)ᵀ S J A⁻¹) per hybrid axis: (w − 1) Λ_R for equal
+// weights, positive semidefinite, and with weight 1 on the motion axes nothing there; then the
+// QP's change of the task acceleration on the force axes is the smaller the heavier they weigh.
+TEST(ConstrainedLaw, TaskMetricWeighsTheHybridAxesApart) {
+  const DualArmSetup setup = load_dual_arm_setup(reference_setup());
+  DualArm arms = make_dual_arm(setup, ArmBackend::fast);
+  const HybridControllerConfig base = bench::bench_constrained_config(arms, setup);
+  const auto weighted = [&](double motion, double force) {
+    HybridControllerConfig c = base;
+    c.constraints.task_weight = motion;
+    c.constraints.task_force_weight = force;
+    return c;
+  };
+  HybridController probe(arms, base);
+  int drawn = 0;
+  const std::vector<bench::CycleInput> inputs = bench::near_limit_inputs(arms, probe, 12, &drawn);
+  HybridController equal(arms, weighted(1e4, 1e4)), light(arms, weighted(1.0, 1.0)), heavy(arms, weighted(1.0, 1e4));
+  const Matrix6 force_axes = Matrix6::Identity() - heavy.model().selection();
+  const auto force_cost = [&](const HybridController& k) {  // ‖Ω̄ J δq̈‖²_Λ
+    const ConstraintData& d = k.data().constraints;
+    const Vector6 change = force_axes * (d.task_map * (k.data().tau_requested - d.tau_unconstrained));
+    return change.dot(k.data().relative.op.inertia * change);
+  };
+  int compared = 0;
+  for (const bench::CycleInput& in : inputs) {
+    for (HybridController* k : {&equal, &light, &heavy}) {
+      k->reset(in.q);
+      if (in.posture.size() > 0) k->set_posture(in.posture);
+      k->step(in.q, in.dq, in.ft, in.target, &in.absolute);
+    }
+    const Matrix6& inertia = equal.data().relative.op.inertia;
+    EXPECT_LE((equal.data().constraints.task_metric - (1e4 - 1.0) * inertia).norm(), 1e-9 * 1e4 * inertia.norm());
+    EXPECT_LE(light.data().constraints.task_metric.norm(), 0.0);
+    const Matrix6& S = heavy.data().constraints.task_metric;
+    EXPECT_LE((S * heavy.model().selection()).norm(), 1e-9 * S.norm()) << "the motion axes weigh 1";
+    EXPECT_GE(Eigen::SelfAdjointEigenSolver<Matrix6>(0.5 * (S + S.transpose())).eigenvalues().minCoeff(),
+              -1e-9 * S.norm());
+    const ConstraintData& h = heavy.data().constraints;
+    const Eigen::Index n = h.problem.H.rows();
+    EXPECT_GE(Eigen::SelfAdjointEigenSolver<MatrixX>(h.problem.H - h.inverse_inertia).eigenvalues().minCoeff(),
+              -1e-9 * h.problem.H.norm()) << "H >= A^-1";
+    if (light.data().constraints.status != qp::Status::optimal || h.status != qp::Status::optimal || n == 0) continue;
+    ++compared;
+    EXPECT_LE(force_cost(heavy), force_cost(light) * (1.0 + 1e-6) + 1e-12);
+  }
+  std::printf("compared the force axes' change at %d of %zu near-limit states\n", compared, inputs.size());
+  EXPECT_GE(compared, 6);
+}
+
 TEST(ConstrainedLaw, SettingsAndErrors) {
   DualArm arms = make_dual_arm(load_dual_arm_setup(reference_setup()), ArmBackend::fast);
   HybridControllerConfig c = bench::bench_controller_config(arms);
@@ -217,6 +267,14 @@ TEST(ConstrainedLaw, SettingsAndErrors) {
     FAIL() << "a margin wider than the joint range is accepted";
   } catch (const Error& e) {
     EXPECT_NE(std::string(e.what()).find("constraint_position_margin_rad"), std::string::npos) << e.what();
+  }
+  c.constraints.margin_rad = 0.1;
+  c.constraints.task_force_weight = 0.5;
+  try {
+    HybridController below_one(arms, c);
+    FAIL() << "a force axes' weight below 1 is accepted";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("constraint_task_force_weight"), std::string::npos) << e.what();
   }
 }
 

@@ -76,15 +76,25 @@ void block_product(const MatrixX& m, int nA, const VectorX& v, VectorX& out) {
   out.tail(nB).noalias() = m.bottomRightCorner(nB, nB) * v.tail(nB);
 }
 
-// H = A⁻¹ + (w − 1) (J A⁻¹)ᵀ Λ (J A⁻¹), both triangles (the Python binding gives H to cvxopt).
+// The task's metric S of H = A⁻¹ + (J A⁻¹)ᵀ S (J A⁻¹): S = D Λ D with D = (W − I)^½ =
+// √(w_m − 1) Ω + √(w_f − 1) (I − Ω) on the hybrid frame's motion (Ω) and force axes, so the
+// relative task's acceleration change costs ‖D δẍ‖²_Λ on top of its share of ‖δq̈‖²_A. S is
+// positive semidefinite for weights ≥ 1 (H ≥ A⁻¹), and (w − 1) Λ when w_m = w_f = w.
+void task_metric(const ConstraintConfig& c, const Matrix6& motion_axes, const Matrix6& task_inertia, Matrix6& S) {
+  const double motion = std::sqrt(c.task_weight - 1.0), force = std::sqrt(c.task_force_weight - 1.0);
+  Matrix6 D = (motion - force) * motion_axes;
+  D.diagonal().array() += force;
+  S.noalias() = D * task_inertia * D;
+}
+
+// H = A⁻¹ + (J A⁻¹)ᵀ S (J A⁻¹), both triangles (the Python binding gives H to cvxopt).
 // Coefficient-wise products: at these sizes Eigen's blocked kernels cost more than the sums.
 template <int N>
-void objective(double task_weight, const Matrix6& task_inertia, ConstraintData& data) {
+void objective(const Matrix6& S, ConstraintData& data) {
   const int n = static_cast<int>(data.task_map.cols());
   const ConstMap<6, N> T(data.task_map.data(), 6, n);
   MutableMap<N, 6> W(data.weighted_task.data(), n, 6);
-  const Matrix6 scaled = (task_weight - 1.0) * task_inertia;
-  W.noalias() = T.transpose().lazyProduct(scaled);
+  W.noalias() = T.transpose().lazyProduct(S);
   MutableMap<N, N> H(data.problem.H.data(), n, n);
   const ConstMap<N, N> inverse(data.inverse_inertia.data(), n, n);
   for (int c = 0; c < n; ++c) {
@@ -113,6 +123,7 @@ ConstraintData::ConstraintData(const ConstraintConfig& config, int dof_A, int do
       inverse_cholesky(MatrixX::Zero(dof_A + dof_B, dof_A + dof_B)),
       inverse_inertia(MatrixX::Zero(dof_A + dof_B, dof_A + dof_B)),
       task_map(Matrix6X::Zero(6, dof_A + dof_B)),
+      task_metric(Matrix6::Zero()),
       weighted_task(MatrixX6::Zero(dof_A + dof_B, 6)),
       drift(VectorX::Zero(dof_A + dof_B)),
       free_acceleration(VectorX::Zero(dof_A + dof_B)),
@@ -161,6 +172,8 @@ void check_constraint_config(const ConstraintConfig& c, const VectorX& torque_li
   }
   if (!(c.task_weight >= 1.0) || !std::isfinite(c.task_weight))
     throw Error("controller: 'constraint_task_weight' must be finite and >= 1");
+  if (!(c.task_force_weight >= 1.0) || !std::isfinite(c.task_force_weight))
+    throw Error("controller: 'constraint_task_force_weight' must be finite and >= 1");
 }
 
 void reset_constraints(ConstraintData& data) {
@@ -207,21 +220,22 @@ void joint_rows(const ConstraintConfig& c, double dt, const VectorX& torque_limi
 }  // namespace
 
 void constrain_torques(const ConstraintConfig& c, double rate_hz, const VectorX& torque_limit, const ArmTerms& arm_A,
-                       const ArmTerms& arm_B, const RelativeData& relative, const Eigen::Ref<const VectorX>& q,
+                       const ArmTerms& arm_B, const RelativeData& relative, const Matrix6& motion_axes, const Eigen::Ref<const VectorX>& q,
                        const Eigen::Ref<const VectorX>& dq, const VectorX& tau_friction, VectorX& tau_requested,
                        ConstraintData& data) {
   const int nA = arm_A.dof(), nB = arm_B.dof(), n = nA + nB;
   const double dt = 1.0 / rate_hz;
+  task_metric(c, motion_axes, relative.op.inertia, data.task_metric);
   // The arms' Cholesky factors of this cycle's operational space: A⁻¹ and J A⁻¹ without a new
   // factorisation. Fixed sizes at 7 + 7, where Eigen unrolls the small products.
   if (nA == 7 && nB == 7) {
     arm_blocks<7>(relative.cholesky_A, relative.cholesky_reciprocal_A, relative.half_solved_j_A, 0, data);
     arm_blocks<7>(relative.cholesky_B, relative.cholesky_reciprocal_B, relative.half_solved_j_B, nA, data);
-    objective<14>(c.task_weight, relative.op.inertia, data);
+    objective<14>(data.task_metric, data);
   } else {
     arm_blocks<Eigen::Dynamic>(relative.cholesky_A, relative.cholesky_reciprocal_A, relative.half_solved_j_A, 0, data);
     arm_blocks<Eigen::Dynamic>(relative.cholesky_B, relative.cholesky_reciprocal_B, relative.half_solved_j_B, nA, data);
-    objective<Eigen::Dynamic>(c.task_weight, relative.op.inertia, data);
+    objective<Eigen::Dynamic>(data.task_metric, data);
   }
   data.drift.head(nA) = arm_A.coriolis + arm_A.gravity;
   data.drift.tail(nB) = arm_B.coriolis + arm_B.gravity;

@@ -344,7 +344,7 @@ RELDYN_KERNEL void hybrid_control_step(const HybridControllerModel& model, const
     // reads as an acceleration of the tools towards each other. With external_torque every row does.
     if (c.constraints.arm_distance || c.constraints.external_torque)
       data.constraints.contact_torque.noalias() = rel.op.jacobian.transpose() * data.wrench_measured;
-    constrain_torques(c.constraints, c.rate_hz, c.torque_limit, arm_A, arm_B, rel, q, dq,
+    constrain_torques(c.constraints, c.rate_hz, c.torque_limit, arm_A, arm_B, rel, omega, q, dq,
                       data.tau_friction, data.tau_requested, data.constraints);
   }
   send(c, arm_A, arm_B, data);

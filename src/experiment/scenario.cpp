@@ -93,10 +93,10 @@ std::string pair_text(const Reader& r, const YAML::Node& n, const std::string& k
 }
 
 // `constraints: {joint_position: {margin_rad}, joint_velocity: {fraction}, torque, task_weight,
-// deceleration_share, latency_cycles, arm_distance: {min_m, pairs, omega}, external_torque}`: each
+// task_force_weight, deceleration_share, latency_cycles, arm_distance: {min_m, pairs, omega}, external_torque}`: each
 // entry one of the constraint_* settings (constraint_setting_key()); a family given as a mapping is on.
 void read_constraints(const Reader& r, const YAML::Node& n, const std::string& key, ConfigurationSpec& spec, int dof) {
-  r.keys(n, key, {"joint_position", "joint_velocity", "torque", "task_weight", "deceleration_share", "latency_cycles",
+  r.keys(n, key, {"joint_position", "joint_velocity", "torque", "task_weight", "task_force_weight", "deceleration_share", "latency_cycles",
                   "arm_distance", "external_torque"});
   for (const auto& item : n) {
     const std::string family = Reader::one_line(item.first);

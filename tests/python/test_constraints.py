@@ -117,6 +117,26 @@ def test_bad_distance_settings_are_errors(arms):
         reldyn.Controller(arms, constraints={"arm_distance": {"radius": 0.1}})
 
 
+def test_task_weights_set_the_objective(arms):
+    # H = A⁻¹ + (J_R A⁻¹)ᵀ D Λ_R D (J_R A⁻¹), D = √(w_m − 1) Ω + √(w_f − 1) (I − Ω): the motion and
+    # force axes weighed apart (docs/constraints.md#the-constrained-law).
+    t = arms.terms(Q)
+    inverse = np.zeros((14, 14))
+    inverse[:7, :7], inverse[7:, 7:] = np.linalg.inv(t.A.M), np.linalg.inv(t.B.M)
+    T = np.asarray(t.J_R) @ inverse
+    motion = np.diag([1.0, 0.0, 1.0, 1.0, 1.0, 1.0])
+    for w_m, w_f in [(4.0, 9.0), (1.0, 1e4), (25.0, 25.0)]:
+        c = reldyn.Controller(arms, kp=400, kv=40, position_axes=[1, 0, 1],
+                              constraints={"torque": True, "task_weight": w_m, "task_force_weight": w_f})
+        step(c, arms)
+        D = np.sqrt(w_m - 1.0) * motion + np.sqrt(w_f - 1.0) * (np.eye(6) - motion)
+        expected = inverse + T.T @ D @ np.asarray(t.Lambda_R) @ D @ T
+        H = c.constraints["problem"]["H"]
+        assert np.abs(H - expected).max() <= 1e-8 * np.abs(expected).max(), (w_m, w_f)
+    with pytest.raises(reldyn.Error, match="constraint_task_force_weight"):
+        reldyn.Controller(arms, constraints={"torque": True, "task_force_weight": 0.5})
+
+
 def test_external_torque_enters_the_prediction(arms):
     """With constraint_external_torque the joint rows' bounds on A⁻¹δτ move by −A⁻¹τ_ext (q̈ of
     τ_u is A⁻¹(τ_u − h − g + τ_ext)); without it τ_ext is kept unused."""

@@ -31,7 +31,7 @@ EXTRA_LATE_FRACTION = 0.01
 
 
 # The arms' capsules are 0.13 m apart in this task: kept 0.15 m apart, the distance rows bind from
-# the start (task_weight 1, as the distance rows need: docs/constraints.md#scenario-b-forearms-together).
+# the start (the default task weights, which suit the distance rows: docs/constraints.md#the-task-weight).
 ACTIVE_DISTANCE = {"min_m": 0.15, "pairs": "auto"}
 
 
@@ -44,7 +44,7 @@ def scenario_1khz(tmp_path, constrained, arm_distance=None):
     if not constrained:
         config.pop("constraints")
     elif arm_distance:
-        config["constraints"].update({"arm_distance": arm_distance, "task_weight": 1})
+        config["constraints"].update({"arm_distance": arm_distance})
     s["configurations"] = {"law": config}
     s["runs"] = [{"configuration": "law", "rate_hz": 1000, "disturbance": "none"}]
     path = tmp_path / f"limits_1khz_{'constrained' if constrained else 'unconstrained'}.yaml"

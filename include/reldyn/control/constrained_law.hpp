@@ -2,11 +2,12 @@
 /// The constrained hybrid law (docs/constraints.md#the-constrained-law): each cycle the
 /// unconstrained law's torques τ_u become the minimiser of a QP in the torque change δτ = τ − τ_u,
 ///
-///   min ½ δτᵀ (A⁻¹ + (w − 1) A⁻¹ Jᵀ Λ J A⁻¹) δτ
+///   min ½ δτᵀ (A⁻¹ + (J A⁻¹)ᵀ S (J A⁻¹)) δτ,   S = D Λ D,   D = √(w_m − 1) Ω + √(w_f − 1) (I − Ω)
 ///
 /// (the change of joint accelerations δq̈ = A⁻¹ δτ in the joint inertia's metric, its relative-task
-/// part J δq̈ weighted by Λ_R and w = task_weight more: the relative task before the null-space
-/// posture and absolute tasks), subject to the enabled limits:
+/// part J δq̈ weighted by Λ_R and, on the hybrid frame's motion axes Ω, w_m = task_weight more, on
+/// its force axes w_f = task_force_weight more: the relative task before the null-space posture
+/// and absolute tasks; S = (w − 1) Λ_R for w_m = w_f = w), subject to the enabled limits:
 ///  - joint position: q stays inside [lower + margin, upper − margin] at the next sample and can
 ///    still stop before it at the deceleration the torque limits allow;
 ///  - joint velocity: |q̇| ≤ fraction × the URDF velocity limit at the next sample;
@@ -38,7 +39,8 @@ struct ConstraintConfig {
   bool joint_velocity = false;
   double velocity_fraction = 0.9;   ///< of the velocity limit (0, 1]
   bool torque = false;              ///< |τ| ≤ torque_limit in the QP (else only clamped after)
-  double task_weight = 1e4;         ///< w: relative task over the null-space tasks
+  double task_weight = 10.0;        ///< w_m: the relative task's motion axes over the null-space tasks
+  double task_force_weight = 1e4;   ///< w_f: its force axes over the null-space tasks
   /// Share of the torque limit left after gravity and Coriolis torques that the position limits
   /// count on to stop a joint (a_max = share × (τ_lim − |h + g|) / A_ii).
   double deceleration_share = 0.5;
@@ -78,7 +80,8 @@ struct ConstraintData {
   MatrixX inverse_cholesky;     ///< blkdiag(L_A⁻¹, L_B⁻¹) of the arms' A_i = L_i L_iᵀ
   MatrixX inverse_inertia;      ///< A⁻¹ = blkdiag(A_A⁻¹, A_B⁻¹)
   Matrix6X task_map;            ///< J A⁻¹
-  MatrixX6 weighted_task;       ///< (J A⁻¹)ᵀ Λ
+  Matrix6 task_metric;          ///< S of H = A⁻¹ + (J A⁻¹)ᵀ S (J A⁻¹)
+  MatrixX6 weighted_task;       ///< (J A⁻¹)ᵀ S
   VectorX drift;                ///< h + g + friction compensated
   VectorX free_acceleration;    ///< q̈ of τ_u
   VectorX tau_unconstrained;    ///< τ_u
@@ -105,11 +108,12 @@ struct ConstraintData {
 };
 
 /// Replaces tau_requested (τ_u) by the constrained torques. relative: this cycle's operational space
-/// of arm_A and arm_B (J_R, Λ_R and the arms' Cholesky factors, which the law reuses); rate_hz: the
+/// of arm_A and arm_B (J_R, Λ_R and the arms' Cholesky factors, which the law reuses); motion_axes: the
+/// law's selection Ω of the relative task's motion axes (HybridControllerModel::selection()); rate_hz: the
 /// control rate; tau_friction: the friction compensation inside tau_requested; torque_limit: empty = none.
 void constrain_torques(const ConstraintConfig& config, double rate_hz, const VectorX& torque_limit,
                        const ArmTerms& arm_A, const ArmTerms& arm_B, const RelativeData& relative,
-                       const Eigen::Ref<const VectorX>& q,
+                       const Matrix6& motion_axes, const Eigen::Ref<const VectorX>& q,
                        const Eigen::Ref<const VectorX>& dq, const VectorX& tau_friction, VectorX& tau_requested,
                        ConstraintData& data);
 
