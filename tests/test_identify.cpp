@@ -187,24 +187,20 @@ TEST(Estimator, KeepsRotorsFrictionAndMassPhysical) {
 
 // A plant's drive train per joint, for both arms, and A's payload (the chain in its gripper).
 struct PlantDraw {
-  VectorX armature, viscous, coulomb;  // per joint, the setup's meaning (rotor inertia, link side)
+  // per joint, the setup's meaning (rotor inertia, link-side and motor-side friction, gear stiffness)
+  VectorX armature, viscous, coulomb, motor_viscous, motor_coulomb, joint_stiffness;
   double payload_mass = 0.3;
 };
 
-// The plant options of a draw. Today's plant takes one factor on the setup's armature and one
-// viscous and Coulomb value for every joint (plant.scale, plant.viscous, plant.coulomb): a draw
-// must be of that form (plant_draw makes it so). With plant.drive_values (issue #27 item 1),
-// this sets the per-joint values and any draw fits.
-experiment::PlantOptions plant_options(const experiment::Scenario& s, const DualArmSetup& setup, const PlantDraw& d) {
+// The plant options of a draw: plant.drive_values, every value per joint (issue #27 item 1).
+experiment::PlantOptions plant_options(const experiment::Scenario& s, const PlantDraw& d) {
   experiment::PlantOptions o = s.plant;
-  const VectorX& nominal = setup.arm_A.drive.armature;
-  o.drive_scale.armature = d.armature(0) / nominal(0);
-  o.viscous = d.viscous(0);
-  o.coulomb = d.coulomb(0);
-  if ((d.armature - o.drive_scale.armature * nominal).norm() > 1e-9 || (d.viscous.array() != d.viscous(0)).any() ||
-      (d.coulomb.array() != d.coulomb(0)).any()) {
-    throw Error("this plant sets one armature factor and one friction value for every joint");
-  }
+  o.drive_values.armature = d.armature;
+  o.drive_values.viscous = d.viscous;
+  o.drive_values.coulomb = d.coulomb;
+  o.drive_values.motor_viscous = d.motor_viscous;
+  o.drive_values.motor_coulomb = d.motor_coulomb;
+  o.drive_values.joint_stiffness = d.joint_stiffness;
   o.chain.mass = d.payload_mass;
   // Dry friction that sticks (MuJoCo's default is viscous below 2.5 rad/s at the wrist);
   // RELDYN_IDENTIFY_SOFT_FRICTION=1 measures on MuJoCo's default.
@@ -212,22 +208,40 @@ experiment::PlantOptions plant_options(const experiment::Scenario& s, const Dual
   return o;
 }
 
-// Issue #27's ranges: rotor inertia from 0.25 × nominal to 1.25 × Drake's estimate per joint
-// (3.38 / 3.38 / 3.38 / 3.38 / 1.32 / 1.16 / 1.16 kg·m², models/README.md), viscous 0.2–1.0
-// N·m·s/rad, Coulomb 0–2.4 N·m (link side); A's payload 0.2–2 kg. One factor on the armature:
-// drawn inside the range every joint shares (0.25 .. the smallest 1.25 × Drake / nominal).
+// Issue #27's ranges (models/README.md), each value of each joint drawn on its own: rotor inertia
+// from 0.25 × nominal to 1.25 × Drake's estimate (3.38 / 3.38 / 3.38 / 3.38 / 1.32 / 1.16 /
+// 1.16 kg·m²), log-uniform (the range spans up to 58×); viscous 0.2–1.0 N·m·s/rad and Coulomb
+// 0–2.4 N·m link side; motor-side viscous and Coulomb 0–1.0; gear stiffness 0.3–3 × the setup's
+// (log-uniform); A's payload 0.2–2 kg.
 PlantDraw plant_draw(const DualArmSetup& setup, std::mt19937& rng) {
-  const VectorX& nominal = setup.arm_A.drive.armature;
+  const DriveTrain& drive = setup.arm_A.drive;
   VectorX drake(7);
   drake << 3.38, 3.38, 3.38, 3.38, 1.32, 1.16, 1.16;
-  const double top = (1.25 * drake.array() / nominal.array()).minCoeff();
   std::uniform_real_distribution<double> u(0.0, 1.0);
+  const auto between = [&](double lo, double hi) { return lo + (hi - lo) * u(rng); };
+  const auto log_between = [&](double lo, double hi) { return lo * std::pow(hi / lo, u(rng)); };
   PlantDraw d;
-  d.armature = (0.25 + (top - 0.25) * u(rng)) * nominal;
-  d.viscous = VectorX::Constant(7, 0.2 + 0.8 * u(rng));
-  d.coulomb = VectorX::Constant(7, 2.4 * u(rng));
-  d.payload_mass = 0.2 + 1.8 * u(rng);
+  for (VectorX* v : {&d.armature, &d.viscous, &d.coulomb, &d.motor_viscous, &d.motor_coulomb, &d.joint_stiffness}) v->resize(7);
+  for (int j = 0; j < 7; ++j) {
+    d.armature(j) = log_between(0.25 * drive.armature(j), 1.25 * drake(j));
+    d.viscous(j) = between(0.2, 1.0);
+    d.coulomb(j) = between(0.0, 2.4);
+    d.motor_viscous(j) = between(0.0, 1.0);
+    d.motor_coulomb(j) = between(0.0, 1.0);
+    d.joint_stiffness(j) = log_between(0.3, 3.0) * drive.joint_stiffness(j);
+  }
+  d.payload_mass = between(0.2, 2.0);
   return d;
+}
+
+std::string joined(const VectorX& v) {
+  std::string out;
+  char buf[32];
+  for (Eigen::Index i = 0; i < v.size(); ++i) {
+    std::snprintf(buf, sizeof buf, i ? " %.2f" : "%.2f", v(i));
+    out += buf;
+  }
+  return out;
 }
 
 struct Misses {
@@ -248,8 +262,8 @@ void check_arm(const char* arm, const ArmSetup& setup, const identify::ArmEstima
   // The commanded torque sees the link-side friction plus the rotor's, reduced by the torque
   // loop to 1/(1 + K_T) (docs/identification.md): that sum is the truth the estimate is held to.
   const double through_loop = 1.0 / (1.0 + setup.drive.torque_loop.gain);
-  const VectorX viscous = d.viscous + through_loop * setup.drive.motor_viscous;
-  const VectorX coulomb = d.coulomb + through_loop * setup.drive.motor_coulomb;
+  const VectorX viscous = d.viscous + through_loop * d.motor_viscous;
+  const VectorX coulomb = d.coulomb + through_loop * d.motor_coulomb;
   char buf[200];
   for (int j = 0; j < 7; ++j) {
     const double B = k * e.armature.value(j), Fv = e.viscous.value(j), Fc = e.coulomb.value(j);
@@ -267,6 +281,8 @@ void check_arm(const char* arm, const ArmSetup& setup, const identify::ArmEstima
   m.check(std::abs(em) <= (mass > 0 ? 0.05 * mass : 0.02), std::string(arm) + " payload " + std::to_string(e.mass.value(0)) + " kg for " + std::to_string(mass));
 }
 
+// As `reldyn identify` does it (run_two_pass_excitation, the fit's rotor floor), on plants drawn
+// across issue #27's ranges; RELDYN_IDENTIFY_PLANTS=N for the grid of docs/identification.md.
 TEST(Identification, MeetsIssue27sTargetsOnDrawnPlants) {
   experiment::Scenario s = experiment::load_scenario(source_path("scenarios/chain_cleaning.yaml"));
   const DualArmSetup setup = load_dual_arm_setup(s.setup_path);
@@ -275,26 +291,32 @@ TEST(Identification, MeetsIssue27sTargetsOnDrawnPlants) {
   const double duration = env ? 30.0 : 20.0;
   std::mt19937 rng(2027);
   Misses misses;
-  std::printf("plant: armature B (× nominal), viscous, Coulomb, payload | per joint A1..A7 of arm A then B: error of "
-              "armature %%/viscous %%/Coulomb N·m | payload error\n");
+  std::printf("plant: payload | per joint A1..A7 of arm A then B: error of armature %%/viscous %%/Coulomb N·m | payload error\n");
   for (int p = 0; p < plants; ++p) {
     const PlantDraw d = plant_draw(setup, rng);
-    s.plant = plant_options(s, setup, d);
-    std::printf("%d: ×%.2f, %.2f, %.2f, %.2f kg\n", p, d.armature(0) / setup.arm_A.drive.armature(0), d.viscous(0), d.coulomb(0), d.payload_mass);
+    s.plant = plant_options(s, d);
+    const VectorX& nominal = setup.arm_A.drive.armature;
+    const VectorX& stiffness = setup.arm_A.drive.joint_stiffness;
+    std::printf("%d: rotors × nominal [%s], viscous [%s], Coulomb [%s], motor viscous [%s], motor Coulomb [%s], "
+                "stiffness × setup [%s], payload %.2f kg\n",
+                p, joined(d.armature.cwiseQuotient(nominal)).c_str(), joined(d.viscous).c_str(), joined(d.coulomb).c_str(),
+                joined(d.motor_viscous).c_str(), joined(d.motor_coulomb).c_str(),
+                joined(d.joint_stiffness.cwiseQuotient(stiffness)).c_str(), d.payload_mass);
     std::fflush(stdout);
     sim::ExcitationRunOptions o;
     o.excitation.duration_s = duration;
     o.seed = static_cast<unsigned>(p + 1);
-    const sim::ExcitationRecord rec = sim::run_excitation(s, o);
+    const sim::ExcitationRecord rec = sim::run_two_pass_excitation(s, o);
     std::string row;
     for (auto [arm, arm_setup, recording, mass] : {std::tuple{"A", &setup.arm_A, &rec.A, d.payload_mass},
                                                    std::tuple{"B", &setup.arm_B, &rec.B, 0.0}}) {
       auto model = make_arm_model(setup, *arm_setup, ArmBackend::fast);
-      const identify::ArmEstimate e = identify::estimate_arm(*model, *recording, identify::EstimatorOptions{});
+      identify::EstimatorOptions fit;
+      fit.armature_floor = identify::prior_armature_floor(*arm_setup);
+      const identify::ArmEstimate e = identify::estimate_arm(*model, *recording, fit);
       check_arm(arm, *arm_setup, e, d, mass, misses, row);
     }
-    std::printf("%d: ×%.2f, %.2f, %.2f, %.2f kg |%s\n", p, d.armature(0) / setup.arm_A.drive.armature(0), d.viscous(0), d.coulomb(0),
-                d.payload_mass, row.c_str());
+    std::printf("%d: %.2f kg |%s\n", p, d.payload_mass, row.c_str());
   }
   EXPECT_EQ(misses.count, 0) << misses.text;
 }
