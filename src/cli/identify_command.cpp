@@ -61,6 +61,7 @@ void run_identify(const IdentifyOptions& o) {
               "≥ %.2f rad from the position limits, torque ≤ %.0f %% of the limits\n",
               o.duration, rec.wall_s, rec.max_tracking_error, 100 * rec.max_velocity_ratio, rec.min_limit_distance,
               100 * rec.max_torque_ratio);
+  if (rec.bandwidth_share < 1) std::printf("excitation: tracked at %.2g of the tracker's bandwidth (the tracker ran away above)\n", rec.bandwidth_share);
   if (rec.max_torque_ratio > 0.95) std::fprintf(stderr, "reldyn: warning: the drives reached their torque limits: the fit is biased\n");
   const DualArmSetup setup = experiment::controller_setup(s);
   identify::Identification id;

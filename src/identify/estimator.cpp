@@ -109,6 +109,13 @@ Estimate slice(const VectorX& x, const MatrixX& cov, int first, int size) {
   return e;
 }
 
+// Joint i's velocity at sample k by central differences of the filtered positions.
+double velocity_at(const MatrixX& qf, Eigen::Index k, int i, double T) {
+  const Eigen::Index N = qf.rows();
+  const Eigen::Index a = std::max<Eigen::Index>(k - 1, 0), b = std::min(k + 1, N - 1);
+  return b > a ? (qf(b, i) - qf(a, i)) / ((b - a) * T) : 0.0;
+}
+
 }  // namespace
 
 void check_estimator_options(const EstimatorOptions& o) {
@@ -116,6 +123,7 @@ void check_estimator_options(const EstimatorOptions& o) {
   if (!(std::isfinite(o.cutoff_hz) && o.cutoff_hz > 0)) fail("the filter cutoff must be > 0 Hz");
   if (!(std::isfinite(o.min_velocity) && o.min_velocity >= 0)) fail("the minimum velocity must be >= 0 rad/s");
   if (o.decimation < 1) fail("the decimation must be >= 1");
+  if (!(std::isfinite(o.slow_guard_s) && o.slow_guard_s >= 0)) fail("the guard about slow samples must be >= 0 s");
   if (!(std::isfinite(o.trim_s) && o.trim_s >= 0)) fail("the trimmed time must be >= 0 s");
   if (!(std::isfinite(o.min_armature) && o.min_armature > 0)) fail("the smallest rotor inertia must be > 0 kg·m²");
 }
@@ -222,6 +230,21 @@ ArmEstimate fit_arm(ArmModel& model, const ArmRecording& rec, const EstimatorOpt
     }
   }
   sign = filtfilt_lowpass(sign, T, o.cutoff_hz);
+  // Per joint and sample: slower than min_velocity within slow_guard_s (a dilation of the slow samples).
+  const Eigen::Index guard = static_cast<Eigen::Index>(std::lround(o.slow_guard_s / T));
+  Eigen::Matrix<char, Eigen::Dynamic, Eigen::Dynamic> near_slow(N, n);
+  for (int i = 0; i < n; ++i) {
+    Eigen::Index last = -guard - 1;  // the latest slow sample so far
+    for (Eigen::Index k = 0; k < N; ++k) {
+      if (std::abs(velocity_at(qf, k, i, T)) < o.min_velocity) last = k;
+      near_slow(k, i) = k - last <= guard;
+    }
+    last = N + guard + 1;
+    for (Eigen::Index k = N - 1; k >= 0; --k) {
+      if (std::abs(velocity_at(qf, k, i, T)) < o.min_velocity) last = k;
+      near_slow(k, i) = near_slow(k, i) || last - k <= guard;
+    }
+  }
 
   const Columns col{n};
   const int p = col.count(o.payload);
@@ -261,15 +284,15 @@ ArmEstimate fit_arm(ArmModel& model, const ArmRecording& rec, const EstimatorOpt
       A(r, col.coulomb(i)) = sign(k, i);
       if (o.payload) A.row(r).segment(col.load(0), kLoadParameters) = Y.row(i);
       y(r) = lhs(i);
-      used[static_cast<std::size_t>(r)] = std::abs(dq(i)) >= o.min_velocity;
+      used[static_cast<std::size_t>(r)] = std::abs(dq(i)) >= o.min_velocity && !near_slow(k, i);
     }
   }
   std::vector<int> per_joint(static_cast<std::size_t>(n), 0);
   for (Eigen::Index r = 0; r < S * n; ++r) per_joint[static_cast<std::size_t>(joint_of[r])] += used[r];
   for (int i = 0; i < n; ++i) {
     if (per_joint[static_cast<std::size_t>(i)] < 3 * p) {
-      throw Error("identification: joint " + std::to_string(i + 1) + " moved faster than " + std::to_string(o.min_velocity) +
-                  " rad/s in only " + std::to_string(per_joint[static_cast<std::size_t>(i)]) + " samples: a longer or larger excitation is needed");
+ throw Error("identification: joint " + std::to_string(i + 1) + " moved faster than " + std::to_string(o.min_velocity) +
+                  " rad/s (and was not slower within " + std::to_string(o.slow_guard_s) + " s) in only " + std::to_string(per_joint[static_cast<std::size_t>(i)]) + " samples: a longer or larger excitation is needed");
     }
   }
   // Three passes: equal weights, then each joint's rows divided by its residual spread. The lag

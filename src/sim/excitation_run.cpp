@@ -3,7 +3,9 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <cstdio>
 #include <deque>
+#include <string>
 
 #include "reldyn/backends/arm_backend.hpp"
 #include "reldyn/core/error.hpp"
@@ -17,6 +19,12 @@ namespace reldyn::sim {
 using namespace reldyn::experiment;
 
 namespace {
+
+std::string fmt_share(double share) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.2g", share);
+  return buf;
+}
 
 double seconds_since(std::chrono::steady_clock::time_point start) {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
@@ -133,7 +141,7 @@ ExcitationRecord run_excitation(const Scenario& s, const ExcitationRunOptions& o
       const Eigen::Index jj = j < nA ? j : j - nA;
       const double error = std::abs(qd(jj) - q_true(j));
       if (!(error <= 0.2)) {
-        throw Error("identify: the excitation ran away at t = " + std::to_string(t) + " s (joint " + plant.joint_names()[j] +
+        throw ExcitationRanAway("identify: the excitation ran away at t = " + std::to_string(t) + " s (joint " + plant.joint_names()[j] +
                     "'s tracking error " + std::to_string(error) + " rad, above 0.2 rad)");
       }
       rec.max_tracking_error = std::max(rec.max_tracking_error, error);
@@ -162,7 +170,9 @@ ExcitationRecord run_excitation(const Scenario& s, const ExcitationRunOptions& o
   return rec;
 }
 
-ExcitationRecord run_two_pass_excitation(const Scenario& s, const ExcitationRunOptions& options, const FirstPassOptions& first) {
+namespace {
+
+ExcitationRecord two_passes(const Scenario& s, const ExcitationRunOptions& options, const FirstPassOptions& first) {
   if (!(std::isfinite(first.duration_s) && first.duration_s >= 0) || !(first.amplitude_share > 0 && first.amplitude_share <= 1) ||
       !(first.bandwidth_share > 0 && first.bandwidth_share <= 1) ||
       !(std::isfinite(first.min_velocity) && first.min_velocity >= 0)) {
@@ -214,6 +224,36 @@ ExcitationRecord run_two_pass_excitation(const Scenario& s, const ExcitationRunO
     *drive = d;
   }
   return run_excitation(s, full);
+}
+
+}  // namespace
+
+ExcitationRecord run_two_pass_excitation(const Scenario& s, const ExcitationRunOptions& options, const FirstPassOptions& first) {
+  for (double share : options.retry_bandwidth_shares) {
+    if (!(share > 0 && share < 1)) throw Error("identify: a retry's share of the tracker's bandwidth must be in (0, 1)");
+  }
+  double share = 1.0;
+  for (std::size_t attempt = 0;; ++attempt) {
+    ExcitationRunOptions o = options;
+    o.tracking_omega *= share;
+    o.wrist_omega *= share;
+    try {
+      ExcitationRecord rec = two_passes(s, o, first);
+      rec.bandwidth_share = share;
+      return rec;
+    } catch (const ExcitationRanAway& e) {
+      if (attempt == options.retry_bandwidth_shares.size()) {
+        throw ExcitationRanAway(e.what() + std::string(share < 1 ? " at " + fmt_share(share) + " of the tracker's bandwidth" : ""));
+      }
+      share = options.retry_bandwidth_shares[attempt];
+      const std::string line = e.what() + std::string(": again at ") + fmt_share(share) + " of the tracker's bandwidth";
+      if (options.note) {
+        options.note(line);
+      } else {
+        std::fprintf(stderr, "reldyn: %s\n", line.c_str());
+      }
+    }
+  }
 }
 
 }  // namespace reldyn::sim

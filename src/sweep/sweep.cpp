@@ -106,21 +106,9 @@ std::string identified_model(const Scenario& plant, const SweepSpec& sw, const S
   const fs::path setup_file = dir / "identified.yaml";
   if (fs::exists(setup_file)) return setup_file.string();
   // Two passes (a small one tracked with the nominal rotors, then the full one tracked with what
-  // it found: the range's rotors differ from the nominal ones by up to 14 times); should the
-  // tracker still run away, as a lab would, try again with a lower bandwidth (the fit does not use it).
-  sim::ExcitationRunOptions options;
-  std::optional<sim::ExcitationRecord> found;
-  for (double scale : {1.0, 0.6, 0.35}) {
-    options.tracking_omega = scale * sim::ExcitationRunOptions{}.tracking_omega;
-    options.wrist_omega = scale * sim::ExcitationRunOptions{}.wrist_omega;
-    try {
-      found = sim::run_two_pass_excitation(plant, options);
-      break;
-    } catch (const Error& e) {
-      if (scale < 0.5) throw Error(std::string("identify (tracker bandwidth × 0.35): ") + e.what());
-    }
-  }
-  const sim::ExcitationRecord& rec = *found;
+  // it found: the range's rotors differ from the nominal ones by up to 14 times), again at a
+  // lower tracker bandwidth should the tracker run away (run_two_pass_excitation).
+  const sim::ExcitationRecord rec = sim::run_two_pass_excitation(plant, sim::ExcitationRunOptions{});
   const DualArmSetup setup = controller_setup(plant);
   identify::Identification id;
   id.source = sw.path + ", case " + c.name;

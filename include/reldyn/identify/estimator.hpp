@@ -38,6 +38,12 @@ struct ArmRecording {
 struct EstimatorOptions {
   double cutoff_hz = 8.0;      ///< zero-phase 2nd-order Butterworth, applied forward and backward
   double min_velocity = 0.4;   ///< rad/s: slower rows are left out (MuJoCo's dry friction is soft below)
+  /// s: a row is left out also when its joint was slower than min_velocity within this time of
+  /// it. The filtered torque at a row averages the samples about it, and at a reversal those hold
+  /// what the fit does not model: dry friction sticking (anywhere in ±F_c), the stuck link's
+  /// spring winding up; with 2.1 N·m of it at B's A6 (issue #27's grid, plant 2) the rotor came
+  /// out 31 % low without this, 5 % with it.
+  double slow_guard_s = 0.05;
   int decimation = 5;          ///< every n-th filtered sample enters the fit
   double trim_s = 1.0;         ///< left out at each end (filter transients; the fades' rest)
   bool payload = true;         ///< estimate the tip load (else φ_L = 0)

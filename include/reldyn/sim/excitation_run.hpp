@@ -11,6 +11,10 @@
 
 #include <functional>
 #include <optional>
+#include <string>
+#include <vector>
+
+#include "reldyn/core/error.hpp"
 
 #include "reldyn/experiment/scenario.hpp"
 #include "reldyn/identify/estimator.hpp"
@@ -31,6 +35,18 @@ struct ExcitationRunOptions {
   /// The drive trains the joint tracker's feed-forward uses (rotors, friction), per arm; empty:
   /// the controller setup's (the nominal ones). run_two_pass_excitation sets them from its first pass.
   std::optional<DriveTrain> tracker_drive_A, tracker_drive_B;
+  /// run_two_pass_excitation: should the tracker run away, both passes again at these shares of
+  /// the bandwidths above, in turn, as a lab would (the fit does not use the tracker's gains).
+  /// One plant of issue #27's range ran away at B's A6 at full bandwidth.
+  std::vector<double> retry_bandwidth_shares = {0.6, 0.35};
+  /// Told of each retry (one line); empty: the line goes to stderr.
+  std::function<void(const std::string&)> note;
+};
+
+/// The tracker ran away (a tracking error above 0.2 rad).
+class ExcitationRanAway : public Error {
+ public:
+  using Error::Error;
 };
 
 /// The first pass of run_two_pass_excitation: short and small, with the nominal tracker.
@@ -50,6 +66,7 @@ struct ExcitationRecord {
   double max_torque_ratio = 0.0;       ///< largest |desired torque| over the effort limit
   double min_limit_distance = 0.0;     ///< rad, smallest distance of any joint to its position limit
   double max_velocity_ratio = 0.0;     ///< largest |q̇| over the velocity limit
+  double bandwidth_share = 1.0;        ///< of the options' tracker bandwidths, the run's (below 1 after a retry)
 };
 
 /// The scenario's plant as the identification runs it (task objects removed, KRC in torque mode).
@@ -66,7 +83,9 @@ ExcitationRecord run_excitation(const experiment::Scenario& scenario, const Exci
 /// that the tracker's bandwidth is what it was designed for on every plant of the range. Only
 /// the second pass is returned. A first pass that fails (runs away, or a joint moves too little
 /// for its fit) leaves the nominal model in that arm's tracker (both arms' if the pass itself
-/// failed). Throws as run_excitation (the full pass).
+/// failed). Should the tracker run away, both passes are run again at the options'
+/// retry_bandwidth_shares of the bandwidths, in turn (each retry told to options.note or stderr).
+/// Throws as run_excitation (ExcitationRanAway once the last share ran away too).
 ExcitationRecord run_two_pass_excitation(const experiment::Scenario& scenario, const ExcitationRunOptions& options,
                                          const FirstPassOptions& first = {});
 
