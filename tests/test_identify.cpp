@@ -327,7 +327,14 @@ TEST(Identification, MeetsIssue27sTargetsOnDrawnPlants) {
     sim::ExcitationRunOptions o;
     o.excitation.duration_s = duration;
     o.seed = static_cast<unsigned>(p + 1);
-    const sim::ExcitationRecord rec = sim::run_two_pass_excitation(s, o);
+    sim::ExcitationRecord rec;
+    try {
+      rec = sim::run_two_pass_excitation(s, o);
+    } catch (const sim::ExcitationRanAway& e) {  // every bandwidth tried: this plant is not identified
+      misses.check(false, "plant " + std::to_string(p) + ": " + e.what());
+      std::printf("%d: not identified: %s\n", p, e.what());
+      continue;
+    }
     std::string row;
     for (auto [arm, arm_setup, recording, mass] : {std::tuple{"A", &setup.arm_A, &rec.A, d.payload_mass},
                                                    std::tuple{"B", &setup.arm_B, &rec.B, 0.0}}) {

@@ -289,10 +289,18 @@ ArmEstimate fit_arm(ArmModel& model, const ArmRecording& rec, const EstimatorOpt
   }
   std::vector<int> per_joint(static_cast<std::size_t>(n), 0);
   for (Eigen::Index r = 0; r < S * n; ++r) per_joint[static_cast<std::size_t>(joint_of[r])] += used[r];
+  // A joint the guard leaves too few rows (one held by strong dry friction most of the time) is
+  // fitted without it.
+  for (Eigen::Index r = 0; r < S * n; ++r) {
+    const std::size_t i = static_cast<std::size_t>(joint_of[r]);
+    if (per_joint[i] < 3 * p) used[r] = std::abs(A(r, col.viscous(joint_of[r]))) >= o.min_velocity;
+  }
+  std::fill(per_joint.begin(), per_joint.end(), 0);
+  for (Eigen::Index r = 0; r < S * n; ++r) per_joint[static_cast<std::size_t>(joint_of[r])] += used[r];
   for (int i = 0; i < n; ++i) {
     if (per_joint[static_cast<std::size_t>(i)] < 3 * p) {
  throw Error("identification: joint " + std::to_string(i + 1) + " moved faster than " + std::to_string(o.min_velocity) +
-                  " rad/s (and was not slower within " + std::to_string(o.slow_guard_s) + " s) in only " + std::to_string(per_joint[static_cast<std::size_t>(i)]) + " samples: a longer or larger excitation is needed");
+                  " rad/s in only " + std::to_string(per_joint[static_cast<std::size_t>(i)]) + " samples: a longer or larger excitation is needed");
     }
   }
   // Three passes: equal weights, then each joint's rows divided by its residual spread. The lag
