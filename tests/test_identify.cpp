@@ -1,7 +1,8 @@
 // The identification (docs/identification.md): the tip load's regressor against the arm model's
 // own load, the excitation's bounds, the estimator on exact synthetic torques (no simulator), and
 // on the MuJoCo plant drawn across the drive-train ranges of issue #27 (seeded; a few short
-// plants here, RELDYN_IDENTIFY_PLANTS=N for a longer grid, printed as a table;
+// plants here, RELDYN_IDENTIFY_PLANTS=N for a longer grid, printed as a table, RELDYN_IDENTIFY_ONLY=i,j
+// for some of its plants, RELDYN_IDENTIFY_SETUP=stiffness,motor,... with those values the setup's;
 // RELDYN_IDENTIFY_SOFT_FRICTION=1 on MuJoCo's default dry friction).
 #include <gtest/gtest.h>
 
@@ -136,7 +137,9 @@ TEST(Estimator, RecoversAKnownDriveTrainAndPayloadFromExactTorques) {
     EXPECT_NEAR(est.armature.value(j), B(j), 0.01 * B(j)) << "joint " << j + 1;
     EXPECT_NEAR(est.viscous.value(j), Fv(j), 0.03 * Fv(j)) << "joint " << j + 1;
     EXPECT_NEAR(est.coulomb.value(j), Fc(j), std::max(0.03 * Fc(j), 0.01)) << "joint " << j + 1;
-    EXPECT_NEAR(est.lag.value(j), 0.0, 2e-4) << "joint " << j + 1;
+    // 0.25 ms, a 12th of the drive's 3 ms: without the rows about each reversal (slow_guard_s),
+    // which hold the Coulomb steps, A1's came out 0.22 ms.
+    EXPECT_NEAR(est.lag.value(j), 0.0, 2.5e-4) << "joint " << j + 1;
   }
   EXPECT_NEAR(est.mass.value(0), load.mass, 0.01 * load.mass);
   EXPECT_LT((est.com.value - load.com).norm(), 0.005);
@@ -187,24 +190,20 @@ TEST(Estimator, KeepsRotorsFrictionAndMassPhysical) {
 
 // A plant's drive train per joint, for both arms, and A's payload (the chain in its gripper).
 struct PlantDraw {
-  VectorX armature, viscous, coulomb;  // per joint, the setup's meaning (rotor inertia, link side)
+  // per joint, the setup's meaning (rotor inertia, link-side and motor-side friction, gear stiffness)
+  VectorX armature, viscous, coulomb, motor_viscous, motor_coulomb, joint_stiffness;
   double payload_mass = 0.3;
 };
 
-// The plant options of a draw. Today's plant takes one factor on the setup's armature and one
-// viscous and Coulomb value for every joint (plant.scale, plant.viscous, plant.coulomb): a draw
-// must be of that form (plant_draw makes it so). With plant.drive_values (issue #27 item 1),
-// this sets the per-joint values and any draw fits.
-experiment::PlantOptions plant_options(const experiment::Scenario& s, const DualArmSetup& setup, const PlantDraw& d) {
+// The plant options of a draw: plant.drive_values, every value per joint (issue #27 item 1).
+experiment::PlantOptions plant_options(const experiment::Scenario& s, const PlantDraw& d) {
   experiment::PlantOptions o = s.plant;
-  const VectorX& nominal = setup.arm_A.drive.armature;
-  o.drive_scale.armature = d.armature(0) / nominal(0);
-  o.viscous = d.viscous(0);
-  o.coulomb = d.coulomb(0);
-  if ((d.armature - o.drive_scale.armature * nominal).norm() > 1e-9 || (d.viscous.array() != d.viscous(0)).any() ||
-      (d.coulomb.array() != d.coulomb(0)).any()) {
-    throw Error("this plant sets one armature factor and one friction value for every joint");
-  }
+  o.drive_values.armature = d.armature;
+  o.drive_values.viscous = d.viscous;
+  o.drive_values.coulomb = d.coulomb;
+  o.drive_values.motor_viscous = d.motor_viscous;
+  o.drive_values.motor_coulomb = d.motor_coulomb;
+  o.drive_values.joint_stiffness = d.joint_stiffness;
   o.chain.mass = d.payload_mass;
   // Dry friction that sticks (MuJoCo's default is viscous below 2.5 rad/s at the wrist);
   // RELDYN_IDENTIFY_SOFT_FRICTION=1 measures on MuJoCo's default.
@@ -212,22 +211,55 @@ experiment::PlantOptions plant_options(const experiment::Scenario& s, const Dual
   return o;
 }
 
-// Issue #27's ranges: rotor inertia from 0.25 × nominal to 1.25 × Drake's estimate per joint
-// (3.38 / 3.38 / 3.38 / 3.38 / 1.32 / 1.16 / 1.16 kg·m², models/README.md), viscous 0.2–1.0
-// N·m·s/rad, Coulomb 0–2.4 N·m (link side); A's payload 0.2–2 kg. One factor on the armature:
-// drawn inside the range every joint shares (0.25 .. the smallest 1.25 × Drake / nominal).
+// Issue #27's ranges (models/README.md), each value of each joint drawn on its own: rotor inertia
+// from 0.25 × nominal to 1.25 × Drake's estimate (3.38 / 3.38 / 3.38 / 3.38 / 1.32 / 1.16 /
+// 1.16 kg·m²), log-uniform (the range spans up to 58×); viscous 0.2–1.0 N·m·s/rad and Coulomb
+// 0–2.4 N·m link side; motor-side viscous and Coulomb 0–1.0; gear stiffness 0.3–3 × the setup's
+// (log-uniform); A's payload 0.2–2 kg.
 PlantDraw plant_draw(const DualArmSetup& setup, std::mt19937& rng) {
-  const VectorX& nominal = setup.arm_A.drive.armature;
+  const DriveTrain& drive = setup.arm_A.drive;
   VectorX drake(7);
   drake << 3.38, 3.38, 3.38, 3.38, 1.32, 1.16, 1.16;
-  const double top = (1.25 * drake.array() / nominal.array()).minCoeff();
   std::uniform_real_distribution<double> u(0.0, 1.0);
+  const auto between = [&](double lo, double hi) { return lo + (hi - lo) * u(rng); };
+  const auto log_between = [&](double lo, double hi) { return lo * std::pow(hi / lo, u(rng)); };
   PlantDraw d;
-  d.armature = (0.25 + (top - 0.25) * u(rng)) * nominal;
-  d.viscous = VectorX::Constant(7, 0.2 + 0.8 * u(rng));
-  d.coulomb = VectorX::Constant(7, 2.4 * u(rng));
-  d.payload_mass = 0.2 + 1.8 * u(rng);
+  for (VectorX* v : {&d.armature, &d.viscous, &d.coulomb, &d.motor_viscous, &d.motor_coulomb, &d.joint_stiffness}) v->resize(7);
+  for (int j = 0; j < 7; ++j) {
+    d.armature(j) = log_between(0.25 * drive.armature(j), 1.25 * drake(j));
+    d.viscous(j) = between(0.2, 1.0);
+    d.coulomb(j) = between(0.0, 2.4);
+    d.motor_viscous(j) = between(0.0, 1.0);
+    d.motor_coulomb(j) = between(0.0, 1.0);
+    d.joint_stiffness(j) = log_between(0.3, 3.0) * drive.joint_stiffness(j);
+  }
+  d.payload_mass = between(0.2, 2.0);
   return d;
+}
+
+// RELDYN_IDENTIFY_SETUP=stiffness,motor,coulomb,viscous,payload: those values of every draw set
+// back to the setup's (the payload to 0.3 kg), to find which drawn value an error comes with.
+void keep_setup_values(const DualArmSetup& setup, PlantDraw& d) {
+  const char* env = std::getenv("RELDYN_IDENTIFY_SETUP");
+  if (!env) return;
+  const std::string which = env;
+  const DriveTrain& drive = setup.arm_A.drive;
+  const auto has = [&](const char* key) { return which.find(key) != std::string::npos; };
+  if (has("stiffness")) d.joint_stiffness = drive.joint_stiffness;
+  if (has("motor")) d.motor_viscous = drive.motor_viscous, d.motor_coulomb = drive.motor_coulomb;
+  if (has("coulomb")) d.coulomb = drive.coulomb;
+  if (has("viscous")) d.viscous = drive.viscous;
+  if (has("payload")) d.payload_mass = 0.3;
+}
+
+std::string joined(const VectorX& v) {
+  std::string out;
+  char buf[32];
+  for (Eigen::Index i = 0; i < v.size(); ++i) {
+    std::snprintf(buf, sizeof buf, i ? " %.2f" : "%.2f", v(i));
+    out += buf;
+  }
+  return out;
 }
 
 struct Misses {
@@ -248,8 +280,8 @@ void check_arm(const char* arm, const ArmSetup& setup, const identify::ArmEstima
   // The commanded torque sees the link-side friction plus the rotor's, reduced by the torque
   // loop to 1/(1 + K_T) (docs/identification.md): that sum is the truth the estimate is held to.
   const double through_loop = 1.0 / (1.0 + setup.drive.torque_loop.gain);
-  const VectorX viscous = d.viscous + through_loop * setup.drive.motor_viscous;
-  const VectorX coulomb = d.coulomb + through_loop * setup.drive.motor_coulomb;
+  const VectorX viscous = d.viscous + through_loop * d.motor_viscous;
+  const VectorX coulomb = d.coulomb + through_loop * d.motor_coulomb;
   char buf[200];
   for (int j = 0; j < 7; ++j) {
     const double B = k * e.armature.value(j), Fv = e.viscous.value(j), Fc = e.coulomb.value(j);
@@ -267,6 +299,8 @@ void check_arm(const char* arm, const ArmSetup& setup, const identify::ArmEstima
   m.check(std::abs(em) <= (mass > 0 ? 0.05 * mass : 0.02), std::string(arm) + " payload " + std::to_string(e.mass.value(0)) + " kg for " + std::to_string(mass));
 }
 
+// As `reldyn identify` does it (run_two_pass_excitation, the fit's rotor floor), on plants drawn
+// across issue #27's ranges; RELDYN_IDENTIFY_PLANTS=N for the grid of docs/identification.md.
 TEST(Identification, MeetsIssue27sTargetsOnDrawnPlants) {
   experiment::Scenario s = experiment::load_scenario(source_path("scenarios/chain_cleaning.yaml"));
   const DualArmSetup setup = load_dual_arm_setup(s.setup_path);
@@ -275,26 +309,42 @@ TEST(Identification, MeetsIssue27sTargetsOnDrawnPlants) {
   const double duration = env ? 30.0 : 20.0;
   std::mt19937 rng(2027);
   Misses misses;
-  std::printf("plant: armature B (× nominal), viscous, Coulomb, payload | per joint A1..A7 of arm A then B: error of "
-              "armature %%/viscous %%/Coulomb N·m | payload error\n");
+  std::printf("plant: payload | per joint A1..A7 of arm A then B: error of armature %%/viscous %%/Coulomb N·m | payload error\n");
   for (int p = 0; p < plants; ++p) {
-    const PlantDraw d = plant_draw(setup, rng);
-    s.plant = plant_options(s, setup, d);
-    std::printf("%d: ×%.2f, %.2f, %.2f, %.2f kg\n", p, d.armature(0) / setup.arm_A.drive.armature(0), d.viscous(0), d.coulomb(0), d.payload_mass);
+    PlantDraw d = plant_draw(setup, rng);
+    const char* only = std::getenv("RELDYN_IDENTIFY_ONLY");  // e.g. "0,1,6": the other draws are skipped
+    if (only && std::string("," + std::string(only) + ",").find("," + std::to_string(p) + ",") == std::string::npos) continue;
+    keep_setup_values(setup, d);
+    s.plant = plant_options(s, d);
+    const VectorX& nominal = setup.arm_A.drive.armature;
+    const VectorX& stiffness = setup.arm_A.drive.joint_stiffness;
+    std::printf("%d: rotors × nominal [%s], viscous [%s], Coulomb [%s], motor viscous [%s], motor Coulomb [%s], "
+                "stiffness × setup [%s], payload %.2f kg\n",
+                p, joined(d.armature.cwiseQuotient(nominal)).c_str(), joined(d.viscous).c_str(), joined(d.coulomb).c_str(),
+                joined(d.motor_viscous).c_str(), joined(d.motor_coulomb).c_str(),
+                joined(d.joint_stiffness.cwiseQuotient(stiffness)).c_str(), d.payload_mass);
     std::fflush(stdout);
     sim::ExcitationRunOptions o;
     o.excitation.duration_s = duration;
     o.seed = static_cast<unsigned>(p + 1);
-    const sim::ExcitationRecord rec = sim::run_excitation(s, o);
+    sim::ExcitationRecord rec;
+    try {
+      rec = sim::run_two_pass_excitation(s, o);
+    } catch (const sim::ExcitationRanAway& e) {  // every bandwidth tried: this plant is not identified
+      misses.check(false, "plant " + std::to_string(p) + ": " + e.what());
+      std::printf("%d: not identified: %s\n", p, e.what());
+      continue;
+    }
     std::string row;
     for (auto [arm, arm_setup, recording, mass] : {std::tuple{"A", &setup.arm_A, &rec.A, d.payload_mass},
                                                    std::tuple{"B", &setup.arm_B, &rec.B, 0.0}}) {
       auto model = make_arm_model(setup, *arm_setup, ArmBackend::fast);
-      const identify::ArmEstimate e = identify::estimate_arm(*model, *recording, identify::EstimatorOptions{});
+      identify::EstimatorOptions fit;
+      fit.armature_floor = identify::prior_armature_floor(*arm_setup);
+      const identify::ArmEstimate e = identify::estimate_arm(*model, *recording, fit);
       check_arm(arm, *arm_setup, e, d, mass, misses, row);
     }
-    std::printf("%d: ×%.2f, %.2f, %.2f, %.2f kg |%s\n", p, d.armature(0) / setup.arm_A.drive.armature(0), d.viscous(0), d.coulomb(0),
-                d.payload_mass, row.c_str());
+    std::printf("%d: %.2f kg |%s\n", p, d.payload_mass, row.c_str());
   }
   EXPECT_EQ(misses.count, 0) << misses.text;
 }
@@ -353,6 +403,42 @@ TEST(Identification, IdentifiesBothEndsOfTheRotorRange) {
     EXPECT_NO_THROW(load_dual_arm_setup(path)) << id.source;
     std::filesystem::remove_all(dir);
   }
+}
+
+// A tracker that runs away is run again at the retry's lower bandwidth, and that is said; once
+// the last share runs away too, the error says so. Here the plant's rotors are 1.25 × Drake's
+// estimate, known to the tracker, without the bound below the rotor modes: at 25 / 30 rad/s the
+// tracker runs away at A6 (0.67 of its 45 rad/s mode), at 0.6 of that it tracks.
+TEST(Identification, RetriesARunawayAtALowerBandwidth) {
+  experiment::Scenario s = experiment::load_scenario(source_path("scenarios/chain_cleaning.yaml"));
+  const DualArmSetup setup = load_dual_arm_setup(s.setup_path);
+  VectorX drake(7);
+  drake << 3.38, 3.38, 3.38, 3.38, 1.32, 1.16, 1.16;
+  s.plant.drive_values.armature = 1.25 * drake;
+  sim::ExcitationRunOptions o;
+  o.excitation.duration_s = 6.0;
+  o.excitation.fade_s = 1.0;
+  o.resonance_share = 100.0;
+  DriveTrain known = setup.arm_A.drive;
+  known.armature = 1.25 * drake;
+  o.tracker_drive_A = o.tracker_drive_B = known;
+  o.retry_bandwidth_shares = {0.6};
+  std::vector<std::string> notes;
+  o.note = [&](const std::string& line) { notes.push_back(line); };
+  sim::FirstPassOptions first;
+  first.duration_s = 0.0;
+  const sim::ExcitationRecord rec = sim::run_two_pass_excitation(s, o, first);
+  ASSERT_EQ(notes.size(), 1u);
+  EXPECT_NE(notes[0].find("ran away"), std::string::npos) << notes[0];
+  EXPECT_NE(notes[0].find("again at 0.6 of the tracker's bandwidth"), std::string::npos) << notes[0];
+  EXPECT_DOUBLE_EQ(rec.bandwidth_share, 0.6);
+  EXPECT_LT(rec.max_tracking_error, 0.1);
+  o.retry_bandwidth_shares = {};
+  notes.clear();
+  EXPECT_THROW(sim::run_two_pass_excitation(s, o, first), sim::ExcitationRanAway);
+  EXPECT_TRUE(notes.empty());
+  o.retry_bandwidth_shares = {1.5};
+  EXPECT_THROW(sim::run_two_pass_excitation(s, o, first), Error);
 }
 
 // identified.yaml loads with the setup reader and carries the estimates; identification.json
