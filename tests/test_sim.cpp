@@ -183,20 +183,29 @@ TEST(Plant, SizedFromTheSetupForDifferentArms) {
   EXPECT_THROW(plant.set_state(VectorX::Zero(14), VectorX::Zero(14)), Error);
 }
 
-// Experiment 1 with the UR5 wiping (scenarios/chain_cleaning_lwr4_ur5.yaml), 1 kHz: the task's
-// targets after a short run (the full runs are in make run).
-TEST(Runner, ChainCleaningWithAUr5HoldsTheForce) {
-  experiment::Scenario s = experiment::load_scenario(testing::source_path("scenarios/chain_cleaning_lwr4_ur5.yaml"));
+// A scenario's `default_1khz_1000hz_none` run, 2.5 s with statistics after 1.5 s (the full
+// runs are in make run), and Experiment 1's 1 kHz targets on it.
+experiment::RunResult short_1khz_run(experiment::Scenario s) {
   experiment::set_duration(s, 2.5);
   s.settle_s = 1.5;
   sim::RunOptions o;
   o.snapshots = 0;
-  const experiment::RunResult r = sim::run_scenario_run(s, experiment::find_run(s, "default_1khz_1000hz_none"), o);
+  return sim::run_scenario_run(s, experiment::find_run(s, "default_1khz_1000hz_none"), o);
+}
+
+void expect_1khz_targets(const experiment::RunResult& r) {
   EXPECT_FALSE(r.diverged) << r.failure;
   EXPECT_NEAR(r.force_mean, 10.0, 0.5);
   EXPECT_LT(r.force_rms_error, 1.0);
   EXPECT_GE(r.contact_fraction, 0.99);
   EXPECT_LT(r.position_rms_error, 0.005);
+}
+
+// Experiment 1 with the UR5 wiping (scenarios/chain_cleaning_lwr4_ur5.yaml), 1 kHz: the task's
+// targets after a short run (the full runs are in make run).
+TEST(Runner, ChainCleaningWithAUr5HoldsTheForce) {
+  experiment::Scenario s = experiment::load_scenario(testing::source_path("scenarios/chain_cleaning_lwr4_ur5.yaml"));
+  expect_1khz_targets(short_1khz_run(s));
 }
 
 // Experiment 1 at 1 kHz on the softest gears of issue #27's range (joint stiffness × 0.3, the
@@ -207,18 +216,10 @@ TEST(Runner, ChainCleaningAt1kHzHoldsOnSoftJoints) {
   s.plant.viscous = 0.5;
   s.plant.coulomb = 0.3;
   s.plant.drive_scale.joint_stiffness = 0.3;
-  experiment::set_duration(s, 2.5);
-  s.settle_s = 1.5;
-  sim::RunOptions o;
-  o.snapshots = 0;
-  const experiment::RunResult r = sim::run_scenario_run(s, experiment::find_run(s, "default_1khz_1000hz_none"), o);
-  EXPECT_FALSE(r.diverged) << r.failure;
+  const experiment::RunResult r = short_1khz_run(s);
   EXPECT_TRUE(r.stable) << r.unstable_reason;
   EXPECT_LT(r.saturated_fraction, 0.01);
-  EXPECT_NEAR(r.force_mean, 10.0, 0.5);
-  EXPECT_LT(r.force_rms_error, 1.0);
-  EXPECT_GE(r.contact_fraction, 0.99);
-  EXPECT_LT(r.position_rms_error, 0.005);
+  expect_1khz_targets(r);
 }
 
 // The plant reports the F/T in PlantOptions::sensor_frame: the same wrench, about that frame's
