@@ -19,6 +19,16 @@ namespace {
 
 using testing::reference_setup;
 
+// A controller of this configuration is refused with an error naming `key`.
+void expect_refused(const DualArm& arms, const HybridControllerConfig& c, const std::string& key, const char* what) {
+  try {
+    HybridController refused(arms, c);
+    FAIL() << what << " is accepted";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find(key), std::string::npos) << e.what();
+  }
+}
+
 HybridControllerConfig all_families(HybridControllerConfig c) {
   c.constraints.joint_position = true;
   c.constraints.joint_velocity = true;
@@ -316,20 +326,10 @@ TEST(ConstrainedLaw, SettingsAndErrors) {
   HybridController controller(arms, c);
   EXPECT_EQ(controller.model().config().constraints.joint_upper.size(), 14);
   c.constraints.margin_rad = 10.0;
-  try {
-    HybridController too_wide(arms, c);
-    FAIL() << "a margin wider than the joint range is accepted";
-  } catch (const Error& e) {
-    EXPECT_NE(std::string(e.what()).find("constraint_position_margin_rad"), std::string::npos) << e.what();
-  }
+  expect_refused(arms, c, "constraint_position_margin_rad", "a margin wider than the joint range");
   c.constraints.margin_rad = 0.1;
   c.constraints.task_force_weight = 0.5;
-  try {
-    HybridController below_one(arms, c);
-    FAIL() << "a force axes' weight below 1 is accepted";
-  } catch (const Error& e) {
-    EXPECT_NE(std::string(e.what()).find("constraint_task_force_weight"), std::string::npos) << e.what();
-  }
+  expect_refused(arms, c, "constraint_task_force_weight", "a force axes' weight below 1");
 }
 
 }  // namespace
