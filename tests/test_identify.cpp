@@ -113,6 +113,71 @@ identify::ArmRecording exact_recording(ArmModel& model, const identify::Excitati
   return rec;
 }
 
+// The joint torque sensors' exact reading at t_k of the same motion: the link's dynamics, the
+// load and the link-side friction only (the rotor and the motor side act before the sensor).
+void add_exact_sensor(identify::ArmRecording& rec, ArmModel& model, const identify::Excitation& e, const VectorX& Fv,
+                      const VectorX& Fc, const TipLoad* load) {
+  const long N = rec.q.rows();
+  rec.tau_sensor.resize(N, 7);
+  VectorX q(7), dq(7), ddq(7);
+  ArmTerms t(7);
+  for (long k = 0; k < N; ++k) {
+    e.at(k * 1e-3, q, dq, ddq);
+    model.compute(q, dq, t);
+    if (load) attach_tip_load(*load, model.gravity(), dq, t);
+    VectorX tau = t.inertia * ddq + t.coriolis + t.gravity + Fv.cwiseProduct(dq);
+    for (int j = 0; j < 7; ++j) tau(j) += Fc(j) * (dq(j) > 0 ? 1.0 : -1.0);
+    rec.tau_sensor.row(k) = tau.transpose();
+  }
+}
+
+// Link- and motor-side friction of known values, the command seeing the motor side through a
+// torque loop of gain K_T = 3 (f_m / 4) and the sensors the link side only: the torque sensors'
+// fit recovers the link side, and (total − link) × (1 + K_T) the motor side.
+TEST(Estimator, SeparatesLinkAndMotorSideFrictionWithTheTorqueSensors) {
+  const DualArmSetup setup = load_dual_arm_setup(reference_setup());
+  auto model = make_arm_model(setup, setup.arm_A, ArmBackend::fast);
+  const JointLimits& limits = model->info().limits;
+  identify::ExcitationOptions o;
+  o.duration_s = 20.0;
+  const identify::Excitation e(limits, identify::excitation_centre(limits), o, 11);
+  const double factor = 4.0;
+  VectorX B(7), FvL(7), FcL(7), FvM(7), FcM(7);
+  B << 0.8, 0.7, 0.4, 0.3, 0.12, 0.05, 0.03;
+  FvL << 0.5, 0.9, 0.3, 0.6, 0.4, 0.2, 0.25;
+  FcL << 1.2, 0.4, 0.8, 0.0, 2.0, 0.5, 0.3;
+  FvM << 0.2, 0.0, 1.0, 0.5, 0.8, 0.3, 0.6;
+  FcM << 1.0, 0.6, 0.0, 1.0, 0.4, 1.0, 0.2;
+  TipLoad load;
+  load.mass = 0.8;
+  load.com = Vector3(0.01, 0.0, 0.15);
+  load.inertia = Vector3(0.004, 0.004, 0.001).asDiagonal();
+  const VectorX Fv = FvL + FvM / factor, Fc = FcL + FcM / factor;
+  identify::ArmRecording rec = exact_recording(*model, e, 20001, B, Fv, Fc, &load);
+  const identify::ArmEstimate without = identify::estimate_arm(*model, rec, identify::EstimatorOptions{});
+  EXPECT_FALSE(identify::friction_separated(without));
+  add_exact_sensor(rec, *model, e, FvL, FcL, &load);
+  const identify::ArmEstimate est = identify::estimate_arm(*model, rec, identify::EstimatorOptions{});
+  ASSERT_TRUE(identify::friction_separated(est));
+  const identify::Estimate mv = identify::motor_friction(est.viscous, est.link_viscous, factor);
+  const identify::Estimate mc = identify::motor_friction(est.coulomb, est.link_coulomb, factor);
+  for (int j = 0; j < 7; ++j) {
+    EXPECT_NEAR(est.viscous.value(j), Fv(j), 0.03 * Fv(j)) << "joint " << j + 1;
+    EXPECT_NEAR(est.coulomb.value(j), Fc(j), std::max(0.03 * Fc(j), 0.01)) << "joint " << j + 1;
+    EXPECT_NEAR(est.link_viscous.value(j), FvL(j), 0.03 * FvL(j)) << "joint " << j + 1;
+    EXPECT_NEAR(est.link_coulomb.value(j), FcL(j), std::max(0.03 * FcL(j), 0.01)) << "joint " << j + 1;
+    EXPECT_NEAR(mv.value(j), FvM(j), std::max(0.1 * FvM(j), 0.05)) << "joint " << j + 1;
+    EXPECT_NEAR(mc.value(j), FcM(j), std::max(0.1 * FcM(j), 0.05)) << "joint " << j + 1;
+    EXPECT_GT(est.link_viscous.std_error(j), 0.0);
+    EXPECT_GE(mv.value(j), 0.0);
+    EXPECT_GT(mv.std_error(j), est.link_viscous.std_error(j));
+  }
+  // The sensors' recording of another length is named, not fitted.
+  identify::ArmRecording wrong = rec;
+  wrong.tau_sensor.conservativeResize(100, 7);
+  EXPECT_THROW(identify::estimate_arm(*model, wrong, {}), Error);
+}
+
 // Exact torques of a known drive train and payload on the excitation, sampled at 1 kHz: the
 // estimator recovers them (the filter's small bias only).
 TEST(Estimator, RecoversAKnownDriveTrainAndPayloadFromExactTorques) {
@@ -293,6 +358,23 @@ void check_arm(const char* arm, const ArmSetup& setup, const identify::ArmEstima
     m.check(std::abs(eB) <= (j < 4 ? 0.10 : wrist_rotor_tolerance), where + " armature " + std::to_string(B) + " for " + std::to_string(d.armature(j)));
     m.check(std::abs(eV) <= 0.15, where + " viscous " + std::to_string(Fv) + " for " + std::to_string(viscous(j)));
     m.check(std::abs(eC) <= std::max(0.1, 0.2 * coulomb(j)), where + " Coulomb " + std::to_string(Fc) + " for " + std::to_string(coulomb(j)));
+  }
+  // The link side alone (from the torque sensors) held to the same targets; the motor side
+  // (what is left, × (1 + K_T)) is reported: its errors are the sum's and the link's, × (1 + K_T).
+  m.check(identify::friction_separated(e), std::string(arm) + ": the torque sensors' fit is missing");
+  if (!identify::friction_separated(e)) return;
+  const identify::Estimate mv = identify::motor_friction(e.viscous, e.link_viscous, k);
+  const identify::Estimate mc = identify::motor_friction(e.coulomb, e.link_coulomb, k);
+  row += " | link V%/C, motor V/C (truth)";
+  for (int j = 0; j < 7; ++j) {
+    const double Fv = e.link_viscous.value(j), Fc = e.link_coulomb.value(j);
+    const double eV = Fv / d.viscous(j) - 1, eC = Fc - d.coulomb(j);
+    std::snprintf(buf, sizeof buf, " %+5.1f/%+5.2f,%.2f(%.2f)/%.2f(%.2f)", 100 * eV, eC, mv.value(j), d.motor_viscous(j), mc.value(j),
+                  d.motor_coulomb(j));
+    row += buf;
+    const std::string where = std::string(arm) + "A" + std::to_string(j + 1);
+    m.check(std::abs(eV) <= 0.15, where + " link viscous " + std::to_string(Fv) + " for " + std::to_string(d.viscous(j)));
+    m.check(std::abs(eC) <= std::max(0.1, 0.2 * d.coulomb(j)), where + " link Coulomb " + std::to_string(Fc) + " for " + std::to_string(d.coulomb(j)));
   }
   const double em = e.mass.value(0) - mass;
   std::snprintf(buf, sizeof buf, " | m %+.3f kg", em);

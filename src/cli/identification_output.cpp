@@ -21,6 +21,16 @@ void print_arm(const char* name, const ArmSetup& arm, const identify::ArmEstimat
                 k * e.armature.value(i), k * e.armature.std_error(i), e.viscous.value(i), e.viscous.std_error(i),
                 e.coulomb.value(i), e.coulomb.std_error(i), e.residual_rms(i), e.torque_rms(i));
   }
+  if (identify::friction_separated(e)) {
+    const identify::Estimate mv = identify::motor_friction(e.viscous, e.link_viscous, k);
+    const identify::Estimate mc = identify::motor_friction(e.coulomb, e.link_coulomb, k);
+    std::printf("        joint  link viscous         link Coulomb         motor viscous        motor Coulomb (torque sensors)\n");
+    for (Eigen::Index i = 0; i < e.viscous.value.size(); ++i) {
+      std::printf("        A%-4d  %7.4f ± %-9.4f  %7.4f ± %-9.4f  %7.4f ± %-9.4f  %7.4f ± %-9.4f\n", static_cast<int>(i + 1),
+                  e.link_viscous.value(i), e.link_viscous.std_error(i), e.link_coulomb.value(i), e.link_coulomb.std_error(i),
+                  mv.value(i), mv.std_error(i), mc.value(i), mc.std_error(i));
+    }
+  }
   std::printf("        payload %.4f ± %.4f kg, COM [%.4f, %.4f, %.4f] m (tip frame)%s\n", e.mass.value(0), e.mass.std_error(0),
               e.com.value(0), e.com.value(1), e.com.value(2), identify::payload_found(e) ? "" : " — none found");
 }

@@ -36,15 +36,18 @@ VectorX biquad(const VectorX& x, double b0, double b1, double b2, double a1, dou
   return y;
 }
 
-// The fit's parameter indices: armature, viscous, Coulomb per joint, then the load's ten.
+// The fit's parameter indices: armature, viscous, Coulomb, lag per joint, then the load's ten.
+// The torque sensors' fit has no rotor and no lag (the sensor sits between the gear and the
+// link): viscous, Coulomb, then the load.
 struct Columns {
   int n = 0;
+  bool drive = true;
   int armature(int i) const { return i; }
-  int viscous(int i) const { return n + i; }
-  int coulomb(int i) const { return 2 * n + i; }
+  int viscous(int i) const { return (drive ? n : 0) + i; }
+  int coulomb(int i) const { return viscous(0) + n + i; }
   int lag(int i) const { return 3 * n + i; }
-  int load(int k) const { return 4 * n + k; }
-  int count(bool payload) const { return 4 * n + (payload ? kLoadParameters : 0); }
+  int load(int k) const { return (drive ? 4 : 2) * n + k; }
+  int count(bool payload) const { return load(0) + (payload ? kLoadParameters : 0); }
 };
 
 // min ½ xᵀ N x − bᵀ x subject to x_j ≥ lower_j (lower_j = −∞: free), by a primal active set
@@ -183,40 +186,52 @@ void tip_load_regressor(const ArmTerms& terms, const Eigen::Ref<const VectorX>& 
 }
 
 namespace {
-ArmEstimate fit_arm(ArmModel& model, const ArmRecording& rec, const EstimatorOptions& o);
+// link_side: fit rec.tau_sensor without the rotor and lag columns, else rec.tau with them.
+ArmEstimate fit_arm(ArmModel& model, const ArmRecording& rec, const EstimatorOptions& o, bool link_side);
 }  // namespace
 
 ArmEstimate estimate_arm(ArmModel& model, const ArmRecording& rec, const EstimatorOptions& o) {
   check_estimator_options(o);
-  ArmEstimate e = fit_arm(model, rec, o);
+  ArmEstimate e = fit_arm(model, rec, o, false);
+  EstimatorOptions used = o;
   // A load without mass has no first moment and no inertia either (a physically consistent load):
   // when the mass is not found (≤ 0.01 kg or within three standard errors), the fit is repeated
   // without the load, whose free inertia about A7's axis would otherwise take part of A7's rotor
   // (B's A7 rotor came out at 0 instead of 0.0063 kg·m² on rotors × 0.25).
   if (o.payload && !(e.mass.value(0) > 0.01 && e.mass.value(0) > 3.0 * e.mass.std_error(0))) {
-    EstimatorOptions without = o;
-    without.payload = false;
-    e = fit_arm(model, rec, without);
+    used.payload = false;
+    e = fit_arm(model, rec, used, false);
+  }
+  if (rec.tau_sensor.size() != 0) {
+    const ArmEstimate link = fit_arm(model, rec, used, true);
+    e.link_viscous = link.viscous;
+    e.link_coulomb = link.coulomb;
   }
   return e;
 }
 
 namespace {
 
-ArmEstimate fit_arm(ArmModel& model, const ArmRecording& rec, const EstimatorOptions& o) {
+ArmEstimate fit_arm(ArmModel& model, const ArmRecording& rec, const EstimatorOptions& o, bool link_side) {
   const int n = model.dof();
   const Eigen::Index N = rec.q.rows();
-  if (rec.q.cols() != n || rec.tau.cols() != n || rec.tau.rows() != N) {
-    throw Error("identification: the recording has " + std::to_string(rec.q.cols()) + " joints, the arm " + std::to_string(n));
+  const MatrixX& tau = link_side ? rec.tau_sensor : rec.tau;
+  if (rec.q.cols() != n || tau.cols() != n || tau.rows() != N) {
+    throw Error(std::string("identification: the recording") + (link_side ? "'s torque sensors have " : " has ") +
+                std::to_string(tau.cols()) + " joints x " + std::to_string(tau.rows()) + " samples, the arm " + std::to_string(n) +
+                " joints x " + std::to_string(N) + " samples of q");
   }
-  if (!(rec.period_s > 0) || !rec.q.allFinite() || !rec.tau.allFinite()) {
+  if (!(rec.period_s > 0) || !rec.q.allFinite() || !tau.allFinite()) {
     throw Error("identification: the recording has a non-finite sample or period");
   }
   const Eigen::Index trim = static_cast<Eigen::Index>(std::lround(o.trim_s / rec.period_s));
   if (N < 2 * trim + 10 * o.decimation + 2) throw Error("identification: the recording (" + std::to_string(N) + " samples) is too short");
-  // The torque held over [t_k−1, t_k) and [t_k, t_k+1) acts around t_k on average.
-  MatrixX tau_at = rec.tau;
-  for (Eigen::Index k = 1; k < N; ++k) tau_at.row(k) = 0.5 * (rec.tau.row(k) + rec.tau.row(k - 1));
+  // The torque held over [t_k−1, t_k) and [t_k, t_k+1) acts around t_k on average (the sensors
+  // read at t_k, as q).
+  MatrixX tau_at = tau;
+  if (!link_side) {
+    for (Eigen::Index k = 1; k < N; ++k) tau_at.row(k) = 0.5 * (tau.row(k) + tau.row(k - 1));
+  }
   const MatrixX qf = filtfilt_lowpass(rec.q, rec.period_s, o.cutoff_hz);
   const MatrixX tf = filtfilt_lowpass(tau_at, rec.period_s, o.cutoff_hz);
   const double T = rec.period_s;
@@ -246,7 +261,7 @@ ArmEstimate fit_arm(ArmModel& model, const ArmRecording& rec, const EstimatorOpt
     }
   }
 
-  const Columns col{n};
+  const Columns col{n, !link_side};
   const int p = col.count(o.payload);
   std::vector<Eigen::Index> samples;
   for (Eigen::Index k = std::max<Eigen::Index>(trim, 1); k < N - std::max<Eigen::Index>(trim, 1); k += o.decimation) samples.push_back(k);
@@ -279,7 +294,7 @@ ArmEstimate fit_arm(ArmModel& model, const ArmRecording& rec, const EstimatorOpt
     for (int i = 0; i < n; ++i) {
       const Eigen::Index r = s * n + i;
       joint_of[static_cast<std::size_t>(r)] = i;
-      A(r, col.armature(i)) = ddq(i);
+      if (col.drive) A(r, col.armature(i)) = ddq(i);
       A(r, col.viscous(i)) = dq(i);
       A(r, col.coulomb(i)) = sign(k, i);
       if (o.payload) A.row(r).segment(col.load(0), kLoadParameters) = Y.row(i);
@@ -314,14 +329,14 @@ ArmEstimate fit_arm(ArmModel& model, const ArmRecording& rec, const EstimatorOpt
                 std::to_string(n) + " joints");
   }
   for (int i = 0; i < n; ++i) {
-    lower(col.armature(i)) = std::max(o.min_armature, o.armature_floor.size() == n ? o.armature_floor(i) : 0.0);
+    if (col.drive) lower(col.armature(i)) = std::max(o.min_armature, o.armature_floor.size() == n ? o.armature_floor(i) : 0.0);
     lower(col.viscous(i)) = lower(col.coulomb(i)) = 0.0;
   }
   if (o.payload) lower(col.load(0)) = 0.0;
   VectorX sigma = VectorX::Ones(n), x = VectorX::Zero(p);
   MatrixX cov(p, p);
   for (int pass = 0; pass < 3; ++pass) {
-    for (Eigen::Index r = 0; r < S * n; ++r) {
+    for (Eigen::Index r = 0; r < S * n && col.drive; ++r) {
       const int i = joint_of[r];
       A(r, col.lag(i)) = dtau_rows(r / n, i) - x(col.armature(i)) * jerk_rows(r / n, i);
     }
@@ -366,10 +381,12 @@ ArmEstimate fit_arm(ArmModel& model, const ArmRecording& rec, const EstimatorOpt
   }
   cov *= weighted / std::max(rows - p, 1);
   out.rows = rows;
-  out.armature = slice(x, cov, col.armature(0), n);
+  if (col.drive) {
+    out.armature = slice(x, cov, col.armature(0), n);
+    out.lag = slice(x, cov, col.lag(0), n);
+  }
   out.viscous = slice(x, cov, col.viscous(0), n);
   out.coulomb = slice(x, cov, col.coulomb(0), n);
-  out.lag = slice(x, cov, col.lag(0), n);
   out.residual_rms.resize(n);
   out.torque_rms.resize(n);
   for (int i = 0; i < n; ++i) {

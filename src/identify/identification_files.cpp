@@ -47,17 +47,26 @@ json arm_json(const ArmSetup& arm, const ArmEstimate& e) {
                   {"com_m", estimate_json(e.com)},
                   {"inertia_origin_kgm2", estimate_json(e.inertia_origin)},
                   {"found", payload_found(e)}};
-  return {{"armature", estimate_json(e.armature, k)},
+  const bool split = friction_separated(e);
+  json out = {{"armature", estimate_json(e.armature, k)},
           {"apparent_armature", estimate_json(e.armature)},
           {"torque_loop_gain", k - 1.0},
-          {"viscous", estimate_json(e.viscous)},
-          {"coulomb", estimate_json(e.coulomb)},
+          {"friction_separated", split},
+          {"viscous", estimate_json(split ? e.link_viscous : e.viscous)},
+          {"coulomb", estimate_json(split ? e.link_coulomb : e.coulomb)},
+          {"commanded_viscous", estimate_json(e.viscous)},
+          {"commanded_coulomb", estimate_json(e.coulomb)},
           {"torque_lag_s", estimate_json(e.lag)},
           {"payload", payload},
           {"residual_rms_Nm", list(e.residual_rms)},
           {"torque_rms_Nm", list(e.torque_rms)},
           {"rows", e.rows},
           {"samples", {{"time_s", every_json(e.time)}, {"measured_Nm", rows_json(e.measured)}, {"predicted_Nm", rows_json(e.predicted)}}}};
+  if (split) {
+    out["motor_viscous"] = estimate_json(motor_friction(e.viscous, e.link_viscous, k));
+    out["motor_coulomb"] = estimate_json(motor_friction(e.coulomb, e.link_coulomb, k));
+  }
+  return out;
 }
 
 // Six significant digits (the estimates' standard errors are far above the seventh), as the
@@ -91,8 +100,16 @@ void write_arm(YAML::Node arm, const ArmSetup& setup, const ArmEstimate& e) {
   arm["urdf"] = std::filesystem::absolute(setup.urdf).lexically_normal().string();
   YAML::Node drive = arm["drive"];
   drive["armature"] = flow_list(armature_factor(setup) * e.armature.value.cwiseMax(0.0));
-  drive["viscous"] = flow_list(e.viscous.value.cwiseMax(0.0));
-  drive["coulomb"] = flow_list(e.coulomb.value.cwiseMax(0.0));
+  if (friction_separated(e)) {
+    const double k = armature_factor(setup);
+    drive["viscous"] = flow_list(e.link_viscous.value.cwiseMax(0.0));
+    drive["coulomb"] = flow_list(e.link_coulomb.value.cwiseMax(0.0));
+    drive["motor_viscous"] = flow_list(motor_friction(e.viscous, e.link_viscous, k).value);
+    drive["motor_coulomb"] = flow_list(motor_friction(e.coulomb, e.link_coulomb, k).value);
+  } else {
+    drive["viscous"] = flow_list(e.viscous.value.cwiseMax(0.0));
+    drive["coulomb"] = flow_list(e.coulomb.value.cwiseMax(0.0));
+  }
   drive.SetStyle(YAML::EmitterStyle::Flow);
   if (!payload_found(e)) {
     arm.remove("payload");
@@ -119,6 +136,21 @@ double armature_factor(const ArmSetup& arm) {
 VectorX prior_armature_floor(const ArmSetup& arm, double share) {
   if (!arm.has_drive) return VectorX();
   return share * arm.drive.apparent_armature();
+}
+
+bool friction_separated(const ArmEstimate& e) {
+  return e.link_viscous.value.size() == e.viscous.value.size() && e.link_coulomb.value.size() == e.coulomb.value.size() &&
+         e.link_viscous.value.size() > 0;
+}
+
+Estimate motor_friction(const Estimate& total, const Estimate& link, double torque_loop_factor) {
+  if (total.value.size() != link.value.size() || total.std_error.size() != link.std_error.size()) {
+    throw Error("motor-side friction: the total and the link side have different joint counts");
+  }
+  Estimate m;
+  m.value = (torque_loop_factor * (total.value - link.value)).cwiseMax(0.0);
+  m.std_error = torque_loop_factor * (total.std_error.cwiseAbs2() + link.std_error.cwiseAbs2()).cwiseSqrt();
+  return m;
 }
 
 bool payload_found(const ArmEstimate& e) {

@@ -151,6 +151,7 @@ RobotIdentificationRecord ExcitationPlayer::result() const {
     if (krc_gravity_) rec.tau += gravity.middleRows(first + 1, n);
     out.velocity[i] = dq.middleRows(first + 1, n);
     out.measured_torque[i] = measured.middleRows(first + 1, n);
+    rec.tau_sensor = out.measured_torque[i];  // msrJntTrq, read with q
   }
   return out;
 }

@@ -104,7 +104,7 @@ ExcitationRecord run_excitation(const Scenario& s, const ExcitationRunOptions& o
   rec.min_limit_distance = INFINITY;
   std::deque<VectorX> commands(static_cast<std::size_t>(latency), VectorX::Zero(n));  // the KRC's latency FIFO
   std::deque<VectorX> applied;  // the desired torques held over each cycle, for the measurement delay
-  MatrixX q_rec(cycles, n), tau_rec(cycles, n);
+  MatrixX q_rec(cycles, n), tau_rec(cycles, n), sensor_rec(cycles, n);
   VectorX command(n), desired(n), q_true(n), dq_true(n);
   const auto start = std::chrono::steady_clock::now();
   for (long k = 0; k < cycles; ++k) {
@@ -135,6 +135,7 @@ ExcitationRecord run_excitation(const Scenario& s, const ExcitationRunOptions& o
     applied.push_back(desired);
     if (static_cast<int>(applied.size()) > delay + 1) applied.pop_front();
     q_rec.row(k) = m.q.transpose();
+    sensor_rec.row(k) = m.tau.transpose();  // msrJntTrq, read (and delayed) with q
     tau_rec.row(k) = applied.front().transpose();  // held while the measured q (delay cycles old) was true
     for (Eigen::Index j = 0; j < n; ++j) {
       const VectorX& qd = j < nA ? A.q_d : B.q_d;
@@ -166,6 +167,7 @@ ExcitationRecord run_excitation(const Scenario& s, const ExcitationRunOptions& o
     out->period_s = dt;
     out->q = q_rec.block(first, col, cycles - first, size);
     out->tau = tau_rec.block(first, col, cycles - first, size);
+    out->tau_sensor = sensor_rec.block(first, col, cycles - first, size);
   }
   return rec;
 }

@@ -33,6 +33,9 @@ struct ArmRecording {
   double period_s = 0.001;
   MatrixX q;    ///< samples x dof, rad
   MatrixX tau;  ///< samples x dof, N·m
+  /// samples x dof, N·m: the joint torque sensors (link side, FRI's msrJntTrq) at t_k, read with
+  /// q; empty when not recorded (then only the sum of link- and motor-side friction is found).
+  MatrixX tau_sensor;
 };
 
 struct EstimatorOptions {
@@ -70,6 +73,10 @@ struct ArmEstimate {
   Estimate viscous;   ///< N·m·s/rad, per joint
   Estimate coulomb;   ///< N·m, per joint
   Estimate lag;       ///< s, per joint: the drive's torque lag (the torque loop's damping, sensor filters)
+  /// The link side alone, from the torque sensors (empty without tau_sensor): τ_J = link model +
+  /// load + F_v,L q̇ + F_c,L sign(q̇), fitted as the command is (same filter, rows, bounds, load).
+  /// viscous − link_viscous is the motor side seen through the torque loop, f_m / (1 + K_T).
+  Estimate link_viscous, link_coulomb;
   Estimate mass;      ///< kg, one entry
   Estimate com;       ///< m, tip frame (from m c / m; its error to first order)
   Estimate inertia_origin;  ///< [Ixx, Ixy, Ixz, Iyy, Iyz, Izz] about the tip origin, kg·m²
@@ -82,7 +89,8 @@ struct ArmEstimate {
   MatrixX measured, predicted;
 };
 
-/// Fits one arm. `model` is the nominal arm (link-only, its gravity set). Throws reldyn::Error
+/// Fits one arm (and, with the recording's tau_sensor, its link-side friction in a second fit).
+/// `model` is the nominal arm (link-only, its gravity set). Throws reldyn::Error
 /// for a recording too short for the filter and the fit, non-finite samples, or a fit without
 /// enough moving rows.
 ArmEstimate estimate_arm(ArmModel& model, const ArmRecording& recording, const EstimatorOptions& options);

@@ -32,16 +32,28 @@ double armature_factor(const ArmSetup& arm);
 /// Empty for an arm without a drive block.
 VectorX prior_armature_floor(const ArmSetup& arm, double share = 0.25);
 
+/// Whether the estimate separates link- and motor-side friction (it was fitted with the torque sensors).
+bool friction_separated(const ArmEstimate& e);
+
+/// The motor-side friction as the setup gives it (at the link side, acting on the rotor inside
+/// the torque loop): (total − link) × `torque_loop_factor` (armature_factor: the command sees
+/// f_m / (1 + K_T)), bounded at 0; its standard error from both, taken as independent.
+Estimate motor_friction(const Estimate& total, const Estimate& link, double torque_loop_factor);
+
 /// Whether an arm's estimate is a payload worth writing: mass above 0.01 kg and three standard errors.
 bool payload_found(const ArmEstimate& e);
 
 /// The setup file `setup` (its file re-read, so that every other key stays as it was) with each
-/// arm's drive armature (rotor inertia), viscous and coulomb replaced by the estimates and, where
+/// arm's drive armature (rotor inertia), viscous and coulomb replaced by the estimates (with the
+/// torque sensors: viscous, coulomb the link side, motor_viscous, motor_coulomb the motor side;
+/// without: the sum as the command sees it in viscous, coulomb) and, where
 /// payload_found, a `payload` block; URDF paths made absolute so the file loads from anywhere.
 /// Throws reldyn::Error if the setup file cannot be read.
 std::string identified_setup_yaml(const DualArmSetup& setup, const Identification& id);
 
-/// identification.json's text: arms.A|B.{armature, apparent_armature, viscous, coulomb,
+/// identification.json's text: arms.A|B.{armature, apparent_armature, viscous, coulomb (as in
+/// identified.yaml), commanded_viscous, commanded_coulomb (the sum the command sees), and with the
+/// torque sensors motor_viscous, motor_coulomb,
 /// payload: {mass_kg, com_m, inertia_origin}} each {value, std_error}, residual_rms_Nm,
 /// torque_rms_Nm, rows; the run's seed, duration and cost; the fitted samples (plots).
 std::string identification_json(const DualArmSetup& setup, const Identification& id);
