@@ -37,17 +37,18 @@ VectorX biquad(const VectorX& x, double b0, double b1, double b2, double a1, dou
 }
 
 // The fit's parameter indices: armature, viscous, Coulomb, lag per joint, then the load's ten.
-// The torque sensors' fit has no rotor and no lag (the sensor sits between the gear and the
-// link): viscous, Coulomb, then the load.
+// The torque sensors' fit has no rotor (the sensor sits between the gear and the link): its
+// first column is the sensor's offset instead; its lag is the sensor's filter.
 struct Columns {
   int n = 0;
   bool drive = true;
   int armature(int i) const { return i; }
-  int viscous(int i) const { return (drive ? n : 0) + i; }
-  int coulomb(int i) const { return viscous(0) + n + i; }
+  int offset(int i) const { return i; }
+  int viscous(int i) const { return n + i; }
+  int coulomb(int i) const { return 2 * n + i; }
   int lag(int i) const { return 3 * n + i; }
-  int load(int k) const { return (drive ? 4 : 2) * n + k; }
-  int count(bool payload) const { return load(0) + (payload ? kLoadParameters : 0); }
+  int load(int k) const { return 4 * n + k; }
+  int count(bool payload) const { return 4 * n + (payload ? kLoadParameters : 0); }
 };
 
 // min ½ xᵀ N x − bᵀ x subject to x_j ≥ lower_j (lower_j = −∞: free), by a primal active set
@@ -186,7 +187,7 @@ void tip_load_regressor(const ArmTerms& terms, const Eigen::Ref<const VectorX>& 
 }
 
 namespace {
-// link_side: fit rec.tau_sensor without the rotor and lag columns, else rec.tau with them.
+// link_side: fit rec.tau_sensor with the sensor's offset in the rotor's place, else rec.tau.
 ArmEstimate fit_arm(ArmModel& model, const ArmRecording& rec, const EstimatorOptions& o, bool link_side);
 }  // namespace
 
@@ -294,7 +295,7 @@ ArmEstimate fit_arm(ArmModel& model, const ArmRecording& rec, const EstimatorOpt
     for (int i = 0; i < n; ++i) {
       const Eigen::Index r = s * n + i;
       joint_of[static_cast<std::size_t>(r)] = i;
-      if (col.drive) A(r, col.armature(i)) = ddq(i);
+      A(r, col.drive ? col.armature(i) : col.offset(i)) = col.drive ? ddq(i) : 1.0;
       A(r, col.viscous(i)) = dq(i);
       A(r, col.coulomb(i)) = sign(k, i);
       if (o.payload) A.row(r).segment(col.load(0), kLoadParameters) = Y.row(i);
@@ -336,9 +337,9 @@ ArmEstimate fit_arm(ArmModel& model, const ArmRecording& rec, const EstimatorOpt
   VectorX sigma = VectorX::Ones(n), x = VectorX::Zero(p);
   MatrixX cov(p, p);
   for (int pass = 0; pass < 3; ++pass) {
-    for (Eigen::Index r = 0; r < S * n && col.drive; ++r) {
+    for (Eigen::Index r = 0; r < S * n; ++r) {
       const int i = joint_of[r];
-      A(r, col.lag(i)) = dtau_rows(r / n, i) - x(col.armature(i)) * jerk_rows(r / n, i);
+      A(r, col.lag(i)) = dtau_rows(r / n, i) - (col.drive ? x(col.armature(i)) * jerk_rows(r / n, i) : 0.0);
     }
     MatrixX normal = MatrixX::Zero(p, p);
     VectorX rhs = VectorX::Zero(p);
@@ -381,10 +382,8 @@ ArmEstimate fit_arm(ArmModel& model, const ArmRecording& rec, const EstimatorOpt
   }
   cov *= weighted / std::max(rows - p, 1);
   out.rows = rows;
-  if (col.drive) {
-    out.armature = slice(x, cov, col.armature(0), n);
-    out.lag = slice(x, cov, col.lag(0), n);
-  }
+  if (col.drive) out.armature = slice(x, cov, col.armature(0), n);
+  out.lag = slice(x, cov, col.lag(0), n);
   out.viscous = slice(x, cov, col.viscous(0), n);
   out.coulomb = slice(x, cov, col.coulomb(0), n);
   out.residual_rms.resize(n);

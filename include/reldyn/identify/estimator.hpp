@@ -73,8 +73,10 @@ struct ArmEstimate {
   Estimate viscous;   ///< N·m·s/rad, per joint
   Estimate coulomb;   ///< N·m, per joint
   Estimate lag;       ///< s, per joint: the drive's torque lag (the torque loop's damping, sensor filters)
-  /// The link side alone, from the torque sensors (empty without tau_sensor): τ_J = link model +
-  /// load + F_v,L q̇ + F_c,L sign(q̇), fitted as the command is (same filter, rows, bounds, load).
+  /// The link side alone, from the torque sensors (empty without tau_sensor): τ_J + T_J τ̇_J =
+  /// link model + load + F_v,L q̇ + F_c,L sign(q̇) + offset, fitted as the command is (same
+  /// filter, rows, bounds, load), with the sensor's own lag T_J (its filter, which would read as a
+  /// viscous friction of −T_J ∂g/∂q) and offset in place of the rotor.
   /// viscous − link_viscous is the motor side seen through the torque loop, f_m / (1 + K_T).
   Estimate link_viscous, link_coulomb;
   Estimate mass;      ///< kg, one entry
