@@ -114,9 +114,10 @@ identify::ArmRecording exact_recording(ArmModel& model, const identify::Excitati
 }
 
 // The joint torque sensors' exact reading at t_k of the same motion: the link's dynamics, the
-// load and the link-side friction only (the rotor and the motor side act before the sensor).
+// load and the link-side friction only (the rotor and the motor side act before the sensor),
+// plus each sensor's offset.
 void add_exact_sensor(identify::ArmRecording& rec, ArmModel& model, const identify::Excitation& e, const VectorX& Fv,
-                      const VectorX& Fc, const TipLoad* load) {
+                      const VectorX& Fc, const VectorX& offset, const TipLoad* load) {
   const long N = rec.q.rows();
   rec.tau_sensor.resize(N, 7);
   VectorX q(7), dq(7), ddq(7);
@@ -125,15 +126,15 @@ void add_exact_sensor(identify::ArmRecording& rec, ArmModel& model, const identi
     e.at(k * 1e-3, q, dq, ddq);
     model.compute(q, dq, t);
     if (load) attach_tip_load(*load, model.gravity(), dq, t);
-    VectorX tau = t.inertia * ddq + t.coriolis + t.gravity + Fv.cwiseProduct(dq);
+    VectorX tau = t.inertia * ddq + t.coriolis + t.gravity + Fv.cwiseProduct(dq) + offset;
     for (int j = 0; j < 7; ++j) tau(j) += Fc(j) * (dq(j) > 0 ? 1.0 : -1.0);
     rec.tau_sensor.row(k) = tau.transpose();
   }
 }
 
 // Link- and motor-side friction of known values, the command seeing the motor side through a
-// torque loop of gain K_T = 3 (f_m / 4) and the sensors the link side only: the torque sensors'
-// fit recovers the link side, and (total − link) × (1 + K_T) the motor side.
+// torque loop of gain K_T = 3 (f_m / 4) and the sensors the link side only (with offsets): the
+// torque sensors' fit recovers the link side, and (total − link) × (1 + K_T) the motor side.
 TEST(Estimator, SeparatesLinkAndMotorSideFrictionWithTheTorqueSensors) {
   const DualArmSetup setup = load_dual_arm_setup(reference_setup());
   auto model = make_arm_model(setup, setup.arm_A, ArmBackend::fast);
@@ -156,7 +157,9 @@ TEST(Estimator, SeparatesLinkAndMotorSideFrictionWithTheTorqueSensors) {
   identify::ArmRecording rec = exact_recording(*model, e, 20001, B, Fv, Fc, &load);
   const identify::ArmEstimate without = identify::estimate_arm(*model, rec, identify::EstimatorOptions{});
   EXPECT_FALSE(identify::friction_separated(without));
-  add_exact_sensor(rec, *model, e, FvL, FcL, &load);
+  VectorX offset(7);
+  offset << 0.7, -0.4, 0.0, 1.5, -0.2, 0.1, 0.3;
+  add_exact_sensor(rec, *model, e, FvL, FcL, offset, &load);
   const identify::ArmEstimate est = identify::estimate_arm(*model, rec, identify::EstimatorOptions{});
   ASSERT_TRUE(identify::friction_separated(est));
   const identify::Estimate mv = identify::motor_friction(est.viscous, est.link_viscous, factor);
@@ -550,13 +553,27 @@ TEST(Identification, WritesASetupTheReaderLoads) {
   const DualArmSetup loaded = load_dual_arm_setup(path);
   const double k = identify::armature_factor(setup.arm_A);
   EXPECT_LT((loaded.arm_A.drive.armature - k * id.A.armature.value).norm(), 1e-4);
-  EXPECT_LT((loaded.arm_B.drive.viscous - id.B.viscous.value).norm(), 1e-4);
+  // With the torque sensors recorded: the link side in viscous/coulomb, the motor side in motor_*.
+  ASSERT_TRUE(identify::friction_separated(id.B));
+  EXPECT_LT((loaded.arm_B.drive.viscous - id.B.link_viscous.value).norm(), 1e-4);
+  EXPECT_LT((loaded.arm_B.drive.coulomb - id.B.link_coulomb.value).norm(), 1e-4);
+  EXPECT_LT((loaded.arm_B.drive.motor_coulomb - identify::motor_friction(id.B.coulomb, id.B.link_coulomb, k).value).norm(), 1e-4);
+  EXPECT_LT((loaded.arm_A.drive.motor_viscous - identify::motor_friction(id.A.viscous, id.A.link_viscous, k).value).norm(), 1e-4);
+  // Without them: the sum into viscous/coulomb, the motor side the setup's.
+  identify::Identification sum = id;
+  sum.A.link_viscous = sum.A.link_coulomb = sum.B.link_viscous = sum.B.link_coulomb = identify::Estimate{};
+  std::ofstream(path) << identify::identified_setup_yaml(setup, sum);
+  const DualArmSetup summed = load_dual_arm_setup(path);
+  EXPECT_LT((summed.arm_B.drive.viscous - id.B.viscous.value).norm(), 1e-4);
+  EXPECT_EQ(summed.arm_B.drive.motor_coulomb, setup.arm_B.drive.motor_coulomb);
+  EXPECT_EQ(identify::identification_json(setup, sum).find("\"motor_viscous\""), std::string::npos);
   EXPECT_EQ(loaded.arm_A.drive.joint_stiffness, setup.arm_A.drive.joint_stiffness);  // the rest stays
   EXPECT_TRUE(loaded.arm_A.has_payload);
   EXPECT_NEAR(loaded.arm_A.payload.mass, 0.3, 0.015);
   EXPECT_FALSE(loaded.arm_B.has_payload);  // B carries nothing beyond its URDF
   const std::string json = identify::identification_json(setup, id);
-  for (const char* key : {"\"armature\"", "\"std_error\"", "\"mass_kg\"", "\"com_m\"", "\"residual_rms_Nm\""}) {
+  for (const char* key : {"\"armature\"", "\"std_error\"", "\"mass_kg\"", "\"com_m\"", "\"residual_rms_Nm\"", "\"motor_viscous\"",
+                          "\"motor_coulomb\"", "\"commanded_coulomb\""}) {
     EXPECT_NE(json.find(key), std::string::npos) << key;
   }
   std::filesystem::remove_all(dir);

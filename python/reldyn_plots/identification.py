@@ -39,7 +39,8 @@ def arm_plot(arm_name, arm, out):
         ax.plot(t, predicted[:, i], color="tab:orange", lw=0.8, ls="--", label="fit")
         ax.set_ylabel("A%d (N·m)" % (i + 1))
         ax.set_title("A%d: armature %.3f kg·m², viscous %.3f N·m·s/rad, Coulomb %.3f N·m; residual RMS %.3f of %.3f N·m" % (
-            i + 1, arm["armature"]["value"][i], arm["viscous"]["value"][i], arm["coulomb"]["value"][i],
+            # The fit plotted is the command's: its friction is the sum (viscous/coulomb may be the link side).
+            i + 1, arm["armature"]["value"][i], arm["commanded_viscous"]["value"][i], arm["commanded_coulomb"]["value"][i],
             arm["residual_rms_Nm"][i], arm["torque_rms_Nm"][i]), fontsize=7, loc="left")
         ax.grid(alpha=0.3)
     axes[0].legend(loc="upper right", fontsize=7)

@@ -48,8 +48,14 @@ def errors(result, setup):
         e = result["arms"][arm]
         out[arm] = {
             "armature": [b / t - 1 for b, t in zip(e["armature"]["value"], ARMATURE)],
-            "viscous": [v / (t + loop * m) - 1 for v, t, m in zip(e["viscous"]["value"], VISCOUS, drive["motor_viscous"])],
-            "coulomb": [c - (t + loop * m) for c, t, m in zip(e["coulomb"]["value"], COULOMB, drive["motor_coulomb"])],
+            # The sum the command sees (link side + motor side through the torque loop) ...
+            "viscous": [v / (t + loop * m) - 1
+                        for v, t, m in zip(e["commanded_viscous"]["value"], VISCOUS, drive["motor_viscous"])],
+            "coulomb": [c - (t + loop * m) for c, t, m in zip(e["commanded_coulomb"]["value"], COULOMB, drive["motor_coulomb"])],
+            # ... and the link side alone, from msrJntTrq (identified.yaml's viscous/coulomb).
+            "link_viscous": [v / t - 1 for v, t in zip(e["viscous"]["value"], VISCOUS)],
+            "link_coulomb": [c - t for c, t in zip(e["coulomb"]["value"], COULOMB)],
+            "separated": e["friction_separated"],
             "coulomb_truth": [t + loop * m for t, m in zip(COULOMB, drive["motor_coulomb"])],
             "mass": e["payload"]["mass_kg"]["value"] - mass,
         }
@@ -107,6 +113,12 @@ def test_identification_through_fri_meets_issue_27s_targets(tmp_path):
                 misses.append(f"{arm}A{j + 1} viscous {100 * e[arm]['viscous'][j]:+.1f} %")
             if abs(e[arm]["coulomb"][j]) > max(0.1, 0.2 * e[arm]["coulomb_truth"][j]):
                 misses.append(f"{arm}A{j + 1} Coulomb {e[arm]['coulomb'][j]:+.3f} N·m")
+            if abs(e[arm]["link_viscous"][j]) > 0.15:
+                misses.append(f"{arm}A{j + 1} link viscous {100 * e[arm]['link_viscous'][j]:+.1f} %")
+            if abs(e[arm]["link_coulomb"][j]) > max(0.1, 0.2 * COULOMB[j]):
+                misses.append(f"{arm}A{j + 1} link Coulomb {e[arm]['link_coulomb'][j]:+.3f} N·m")
+        if not e[arm]["separated"]:
+            misses.append(f"{arm}: the torque sensors' fit is missing")
     if abs(e["A"]["mass"]) > 0.05 * CHAIN_KG:
         misses.append(f"A payload {e['A']['mass']:+.4f} kg")
     if abs(e["B"]["mass"]) > 0.02:
