@@ -113,6 +113,74 @@ identify::ArmRecording exact_recording(ArmModel& model, const identify::Excitati
   return rec;
 }
 
+// The joint torque sensors' exact reading at t_k of the same motion: the link's dynamics, the
+// load and the link-side friction only (the rotor and the motor side act before the sensor),
+// plus each sensor's offset.
+void add_exact_sensor(identify::ArmRecording& rec, ArmModel& model, const identify::Excitation& e, const VectorX& Fv,
+                      const VectorX& Fc, const VectorX& offset, const TipLoad* load) {
+  const long N = rec.q.rows();
+  rec.tau_sensor.resize(N, 7);
+  VectorX q(7), dq(7), ddq(7);
+  ArmTerms t(7);
+  for (long k = 0; k < N; ++k) {
+    e.at(k * 1e-3, q, dq, ddq);
+    model.compute(q, dq, t);
+    if (load) attach_tip_load(*load, model.gravity(), dq, t);
+    VectorX tau = t.inertia * ddq + t.coriolis + t.gravity + Fv.cwiseProduct(dq) + offset;
+    for (int j = 0; j < 7; ++j) tau(j) += Fc(j) * (dq(j) > 0 ? 1.0 : -1.0);
+    rec.tau_sensor.row(k) = tau.transpose();
+  }
+}
+
+// Link- and motor-side friction of known values, the command seeing the motor side through a
+// torque loop of gain K_T = 3 (f_m / 4) and the sensors the link side only (with offsets): the
+// torque sensors' fit recovers the link side, and (total − link) × (1 + K_T) the motor side.
+TEST(Estimator, SeparatesLinkAndMotorSideFrictionWithTheTorqueSensors) {
+  const DualArmSetup setup = load_dual_arm_setup(reference_setup());
+  auto model = make_arm_model(setup, setup.arm_A, ArmBackend::fast);
+  const JointLimits& limits = model->info().limits;
+  identify::ExcitationOptions o;
+  o.duration_s = 20.0;
+  const identify::Excitation e(limits, identify::excitation_centre(limits), o, 11);
+  const double factor = 4.0;
+  VectorX B(7), FvL(7), FcL(7), FvM(7), FcM(7);
+  B << 0.8, 0.7, 0.4, 0.3, 0.12, 0.05, 0.03;
+  FvL << 0.5, 0.9, 0.3, 0.6, 0.4, 0.2, 0.25;
+  FcL << 1.2, 0.4, 0.8, 0.0, 2.0, 0.5, 0.3;
+  FvM << 0.2, 0.0, 1.0, 0.5, 0.8, 0.3, 0.6;
+  FcM << 1.0, 0.6, 0.0, 1.0, 0.4, 1.0, 0.2;
+  TipLoad load;
+  load.mass = 0.8;
+  load.com = Vector3(0.01, 0.0, 0.15);
+  load.inertia = Vector3(0.004, 0.004, 0.001).asDiagonal();
+  const VectorX Fv = FvL + FvM / factor, Fc = FcL + FcM / factor;
+  identify::ArmRecording rec = exact_recording(*model, e, 20001, B, Fv, Fc, &load);
+  const identify::ArmEstimate without = identify::estimate_arm(*model, rec, identify::EstimatorOptions{});
+  EXPECT_FALSE(identify::friction_separated(without));
+  VectorX offset(7);
+  offset << 0.7, -0.4, 0.0, 1.5, -0.2, 0.1, 0.3;
+  add_exact_sensor(rec, *model, e, FvL, FcL, offset, &load);
+  const identify::ArmEstimate est = identify::estimate_arm(*model, rec, identify::EstimatorOptions{});
+  ASSERT_TRUE(identify::friction_separated(est));
+  const identify::Estimate mv = identify::motor_friction(est.viscous, est.link_viscous, factor);
+  const identify::Estimate mc = identify::motor_friction(est.coulomb, est.link_coulomb, factor);
+  for (int j = 0; j < 7; ++j) {
+    EXPECT_NEAR(est.viscous.value(j), Fv(j), 0.03 * Fv(j)) << "joint " << j + 1;
+    EXPECT_NEAR(est.coulomb.value(j), Fc(j), std::max(0.03 * Fc(j), 0.01)) << "joint " << j + 1;
+    EXPECT_NEAR(est.link_viscous.value(j), FvL(j), 0.03 * FvL(j)) << "joint " << j + 1;
+    EXPECT_NEAR(est.link_coulomb.value(j), FcL(j), std::max(0.03 * FcL(j), 0.01)) << "joint " << j + 1;
+    EXPECT_NEAR(mv.value(j), FvM(j), std::max(0.1 * FvM(j), 0.05)) << "joint " << j + 1;
+    EXPECT_NEAR(mc.value(j), FcM(j), std::max(0.1 * FcM(j), 0.05)) << "joint " << j + 1;
+    EXPECT_GT(est.link_viscous.std_error(j), 0.0);
+    EXPECT_GE(mv.value(j), 0.0);
+    EXPECT_GT(mv.std_error(j), est.link_viscous.std_error(j));
+  }
+  // The sensors' recording of another length is named, not fitted.
+  identify::ArmRecording wrong = rec;
+  wrong.tau_sensor.conservativeResize(100, 7);
+  EXPECT_THROW(identify::estimate_arm(*model, wrong, {}), Error);
+}
+
 // Exact torques of a known drive train and payload on the excitation, sampled at 1 kHz: the
 // estimator recovers them (the filter's small bias only).
 TEST(Estimator, RecoversAKnownDriveTrainAndPayloadFromExactTorques) {
@@ -294,6 +362,23 @@ void check_arm(const char* arm, const ArmSetup& setup, const identify::ArmEstima
     m.check(std::abs(eV) <= 0.15, where + " viscous " + std::to_string(Fv) + " for " + std::to_string(viscous(j)));
     m.check(std::abs(eC) <= std::max(0.1, 0.2 * coulomb(j)), where + " Coulomb " + std::to_string(Fc) + " for " + std::to_string(coulomb(j)));
   }
+  // The link side alone (from the torque sensors) held to the same targets; the motor side
+  // (what is left, × (1 + K_T)) is reported: its errors are the sum's and the link's, × (1 + K_T).
+  m.check(identify::friction_separated(e), std::string(arm) + ": the torque sensors' fit is missing");
+  if (!identify::friction_separated(e)) return;
+  const identify::Estimate mv = identify::motor_friction(e.viscous, e.link_viscous, k);
+  const identify::Estimate mc = identify::motor_friction(e.coulomb, e.link_coulomb, k);
+  row += " | link V%/C, motor V/C (truth)";
+  for (int j = 0; j < 7; ++j) {
+    const double Fv = e.link_viscous.value(j), Fc = e.link_coulomb.value(j);
+    const double eV = Fv / d.viscous(j) - 1, eC = Fc - d.coulomb(j);
+    std::snprintf(buf, sizeof buf, " %+5.1f/%+5.2f,%.2f(%.2f)/%.2f(%.2f)", 100 * eV, eC, mv.value(j), d.motor_viscous(j), mc.value(j),
+                  d.motor_coulomb(j));
+    row += buf;
+    const std::string where = std::string(arm) + "A" + std::to_string(j + 1);
+    m.check(std::abs(eV) <= 0.15, where + " link viscous " + std::to_string(Fv) + " for " + std::to_string(d.viscous(j)));
+    m.check(std::abs(eC) <= std::max(0.1, 0.2 * d.coulomb(j)), where + " link Coulomb " + std::to_string(Fc) + " for " + std::to_string(d.coulomb(j)));
+  }
   const double em = e.mass.value(0) - mass;
   std::snprintf(buf, sizeof buf, " | m %+.3f kg", em);
   row += buf;
@@ -468,13 +553,27 @@ TEST(Identification, WritesASetupTheReaderLoads) {
   const DualArmSetup loaded = load_dual_arm_setup(path);
   const double k = identify::armature_factor(setup.arm_A);
   EXPECT_LT((loaded.arm_A.drive.armature - k * id.A.armature.value).norm(), 1e-4);
-  EXPECT_LT((loaded.arm_B.drive.viscous - id.B.viscous.value).norm(), 1e-4);
+  // With the torque sensors recorded: the link side in viscous/coulomb, the motor side in motor_*.
+  ASSERT_TRUE(identify::friction_separated(id.B));
+  EXPECT_LT((loaded.arm_B.drive.viscous - id.B.link_viscous.value).norm(), 1e-4);
+  EXPECT_LT((loaded.arm_B.drive.coulomb - id.B.link_coulomb.value).norm(), 1e-4);
+  EXPECT_LT((loaded.arm_B.drive.motor_coulomb - identify::motor_friction(id.B.coulomb, id.B.link_coulomb, k).value).norm(), 1e-4);
+  EXPECT_LT((loaded.arm_A.drive.motor_viscous - identify::motor_friction(id.A.viscous, id.A.link_viscous, k).value).norm(), 1e-4);
+  // Without them: the sum into viscous/coulomb, the motor side the setup's.
+  identify::Identification sum = id;
+  sum.A.link_viscous = sum.A.link_coulomb = sum.B.link_viscous = sum.B.link_coulomb = identify::Estimate{};
+  std::ofstream(path) << identify::identified_setup_yaml(setup, sum);
+  const DualArmSetup summed = load_dual_arm_setup(path);
+  EXPECT_LT((summed.arm_B.drive.viscous - id.B.viscous.value).norm(), 1e-4);
+  EXPECT_EQ(summed.arm_B.drive.motor_coulomb, setup.arm_B.drive.motor_coulomb);
+  EXPECT_EQ(identify::identification_json(setup, sum).find("\"motor_viscous\""), std::string::npos);
   EXPECT_EQ(loaded.arm_A.drive.joint_stiffness, setup.arm_A.drive.joint_stiffness);  // the rest stays
   EXPECT_TRUE(loaded.arm_A.has_payload);
   EXPECT_NEAR(loaded.arm_A.payload.mass, 0.3, 0.015);
   EXPECT_FALSE(loaded.arm_B.has_payload);  // B carries nothing beyond its URDF
   const std::string json = identify::identification_json(setup, id);
-  for (const char* key : {"\"armature\"", "\"std_error\"", "\"mass_kg\"", "\"com_m\"", "\"residual_rms_Nm\""}) {
+  for (const char* key : {"\"armature\"", "\"std_error\"", "\"mass_kg\"", "\"com_m\"", "\"residual_rms_Nm\"", "\"motor_viscous\"",
+                          "\"motor_coulomb\"", "\"commanded_coulomb\""}) {
     EXPECT_NE(json.find(key), std::string::npos) << key;
   }
   std::filesystem::remove_all(dir);
