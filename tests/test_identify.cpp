@@ -12,6 +12,7 @@
 #include <filesystem>
 #include <fstream>
 #include <iterator>
+#include <memory>
 #include <random>
 
 #include "reldyn/backends/arm_backend.hpp"
@@ -132,27 +133,46 @@ void add_exact_sensor(identify::ArmRecording& rec, ArmModel& model, const identi
   }
 }
 
+// A known drive train and tip load on arm A of the reference setup, and a 20 s excitation of
+// it: the exact-torque tests' truth.
+struct KnownDriveTrain {
+  DualArmSetup setup = load_dual_arm_setup(reference_setup());
+  std::unique_ptr<ArmModel> model = make_arm_model(setup, setup.arm_A, ArmBackend::fast);
+  identify::Excitation excitation = twenty_seconds(model->info().limits);
+  VectorX B = (VectorX(7) << 0.8, 0.7, 0.4, 0.3, 0.12, 0.05, 0.03).finished();
+  VectorX Fv = (VectorX(7) << 0.5, 0.9, 0.3, 0.6, 0.4, 0.2, 0.25).finished();
+  VectorX Fc = (VectorX(7) << 1.2, 0.4, 0.8, 0.0, 2.0, 0.5, 0.3).finished();
+  TipLoad load = known_load();
+
+  static identify::Excitation twenty_seconds(const JointLimits& limits) {
+    identify::ExcitationOptions o;
+    o.duration_s = 20.0;
+    return identify::Excitation(limits, identify::excitation_centre(limits), o, 11);
+  }
+  static TipLoad known_load() {
+    TipLoad load;
+    load.mass = 0.8;
+    load.com = Vector3(0.01, 0.0, 0.15);
+    load.inertia = Vector3(0.004, 0.004, 0.001).asDiagonal();
+    return load;
+  }
+};
+
 // Link- and motor-side friction of known values, the command seeing the motor side through a
 // torque loop of gain K_T = 3 (f_m / 4) and the sensors the link side only (with offsets): the
 // torque sensors' fit recovers the link side, and (total − link) × (1 + K_T) the motor side.
 TEST(Estimator, SeparatesLinkAndMotorSideFrictionWithTheTorqueSensors) {
-  const DualArmSetup setup = load_dual_arm_setup(reference_setup());
-  auto model = make_arm_model(setup, setup.arm_A, ArmBackend::fast);
-  const JointLimits& limits = model->info().limits;
-  identify::ExcitationOptions o;
-  o.duration_s = 20.0;
-  const identify::Excitation e(limits, identify::excitation_centre(limits), o, 11);
+  KnownDriveTrain k;
+  const auto& model = k.model;
+  const identify::Excitation& e = k.excitation;
+  const TipLoad& load = k.load;
   const double factor = 4.0;
-  VectorX B(7), FvL(7), FcL(7), FvM(7), FcM(7);
-  B << 0.8, 0.7, 0.4, 0.3, 0.12, 0.05, 0.03;
-  FvL << 0.5, 0.9, 0.3, 0.6, 0.4, 0.2, 0.25;
-  FcL << 1.2, 0.4, 0.8, 0.0, 2.0, 0.5, 0.3;
+  const VectorX& B = k.B;
+  const VectorX& FvL = k.Fv;  // the link side
+  const VectorX& FcL = k.Fc;
+  VectorX FvM(7), FcM(7);
   FvM << 0.2, 0.0, 1.0, 0.5, 0.8, 0.3, 0.6;
   FcM << 1.0, 0.6, 0.0, 1.0, 0.4, 1.0, 0.2;
-  TipLoad load;
-  load.mass = 0.8;
-  load.com = Vector3(0.01, 0.0, 0.15);
-  load.inertia = Vector3(0.004, 0.004, 0.001).asDiagonal();
   const VectorX Fv = FvL + FvM / factor, Fc = FcL + FcM / factor;
   identify::ArmRecording rec = exact_recording(*model, e, 20001, B, Fv, Fc, &load);
   const identify::ArmEstimate without = identify::estimate_arm(*model, rec, identify::EstimatorOptions{});
@@ -184,20 +204,11 @@ TEST(Estimator, SeparatesLinkAndMotorSideFrictionWithTheTorqueSensors) {
 // Exact torques of a known drive train and payload on the excitation, sampled at 1 kHz: the
 // estimator recovers them (the filter's small bias only).
 TEST(Estimator, RecoversAKnownDriveTrainAndPayloadFromExactTorques) {
-  const DualArmSetup setup = load_dual_arm_setup(reference_setup());
-  auto model = make_arm_model(setup, setup.arm_A, ArmBackend::fast);
-  const JointLimits& limits = model->info().limits;
-  identify::ExcitationOptions o;
-  o.duration_s = 20.0;
-  const identify::Excitation e(limits, identify::excitation_centre(limits), o, 11);
-  VectorX B(7), Fv(7), Fc(7);
-  B << 0.8, 0.7, 0.4, 0.3, 0.12, 0.05, 0.03;
-  Fv << 0.5, 0.9, 0.3, 0.6, 0.4, 0.2, 0.25;
-  Fc << 1.2, 0.4, 0.8, 0.0, 2.0, 0.5, 0.3;
-  TipLoad load;
-  load.mass = 0.8;
-  load.com = Vector3(0.01, 0.0, 0.15);
-  load.inertia = Vector3(0.004, 0.004, 0.001).asDiagonal();
+  KnownDriveTrain k;
+  const auto& model = k.model;
+  const identify::Excitation& e = k.excitation;
+  const VectorX &B = k.B, &Fv = k.Fv, &Fc = k.Fc;
+  const TipLoad& load = k.load;
   const long N = 20001;
   const identify::ArmRecording rec = exact_recording(*model, e, N, B, Fv, Fc, &load);
   const identify::ArmEstimate est = identify::estimate_arm(*model, rec, identify::EstimatorOptions{});
