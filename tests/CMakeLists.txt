@@ -144,6 +144,11 @@ set_tests_properties(robot_constrained_1khz PROPERTIES ENVIRONMENT "RELDYN_CLI=$
 add_test(NAME robot_emulated_collision COMMAND /usr/bin/python3 -m pytest -q ${CMAKE_CURRENT_SOURCE_DIR}/robot/test_emulated_collision.py
   WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
 set_tests_properties(robot_emulated_collision PROPERTIES ENVIRONMENT "RELDYN_CLI=$<TARGET_FILE:reldyn_cli>" TIMEOUT 600 RUN_SERIAL ON)
+# A person's hand on A's gripper in the emulated plant: the robot's estimate of it and A's yield
+# (docs/robot.md, The hand), with and without yield_damping; two 5 s runs.
+add_test(NAME robot_emulated_hand COMMAND /usr/bin/python3 -m pytest -q -s ${CMAKE_CURRENT_SOURCE_DIR}/robot/test_emulated_hand.py
+  WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
+set_tests_properties(robot_emulated_hand PROPERTIES ENVIRONMENT "RELDYN_CLI=$<TARGET_FILE:reldyn_cli>" TIMEOUT 300 RUN_SERIAL ON)
 
 # The task sequence of Experiment 1 from the stand (issue #15) without a simulator: its parts and
 # the sequencer on a robot that tracks its targets perfectly, no heap allocation in its step.

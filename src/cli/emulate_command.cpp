@@ -138,8 +138,11 @@ nlohmann::json stats_json(const sim::EmulatorStatistics& s) {
     collisions.push_back({{"first_contact_s", time(c.first_contact_s)}, {"peak_force_N", c.peak_force_N},
                           {"contact_s", time(c.contact_s)}, {"rebound_mps", c.rebound_mps}, {"direction", c.direction}});
   }
+  const sim::EmulatedHandStatistics& h = s.hand;
   return {{"arms", arms},
           {"collisions", collisions},
+          {"hand", {{"steps", h.steps}, {"force_rms_N", h.force_rms_N}, {"force_peak_N", h.force_peak_N},
+                    {"force_peak_world_N", h.force_peak_world_N}, {"gripper_displacement_m", h.gripper_displacement_m}}},
           {"ft", {{"records", s.ft_records}, {"endpoint", endpoint_json(s.ft_endpoint)}}},
           {"plant_time_s", s.plant_time_s},
           {"late_steps", s.late_steps},

@@ -111,6 +111,20 @@ nlohmann::json collision_json(const CollisionStatistics& c) {
           {"krc_difference_max_Nm", krc_difference}};
 }
 
+// The hand block (docs/robot.md, The hand): the estimate at A's gripper and A's answer to it.
+nlohmann::json hand_json(const HandStatistics& h) {
+  return {{"disturbance_compensation", h.disturbance_compensation},
+          {"yield_damping_Ns_per_m", h.yield_damping_Ns_per_m},
+          {"samples", h.samples},
+          {"force_rms_N", h.force_rms_N},
+          {"force_peak_N", h.force_peak_N},
+          {"force_peak_world_N", h.force_peak_world_N},
+          {"yield_offset_max_m", h.yield_offset_max_m},
+          {"yield_offset_m", h.yield_offset_m},
+          {"gripper_travel_max_m", h.gripper_travel_max_m},
+          {"gripper_displacement_m", h.gripper_displacement_m}};
+}
+
 // The statistics as issue #13 lists them, and the rest under "details".
 nlohmann::json stats_json(const RobotRunStatistics& s) {
   nlohmann::json arms = nlohmann::json::object(), endpoints = nlohmann::json::object(), sequence = nlohmann::json::object();
@@ -147,6 +161,7 @@ nlohmann::json stats_json(const RobotRunStatistics& s) {
                            {"qp_iterations_max", s.constraints.qp_iterations_max},
                            {"qp_infeasible_cycles", s.constraints.qp_infeasible_cycles}}},
           {"collision", collision_json(s.collision)},
+          {"hand", hand_json(s.hand)},
           {"stopped_by", s.stopped_by.empty() ? nlohmann::json(nullptr) : nlohmann::json(s.stopped_by)},
           {"never_answered", s.never_answered},
           {"identification", identification},

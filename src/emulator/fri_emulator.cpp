@@ -160,6 +160,7 @@ class Emulator {
   void hold(EmulatedArm& a);
   void send_measurement(EmulatedArm& a, const KrcCycle& c, double krc_time_s);
   void stream_ft();
+  void observe_hand(double t);
 
   DualArmSetup setup_;
   Scenario scenario_;
@@ -183,6 +184,8 @@ class Emulator {
   VectorX q_, dq_, q_measured_, tau_measured_;  // the plant's state; an arm's encoders and torque sensors
   int force_axis_;
   double both_command_s_ = -1.0;  // plant time both arms were first in command mode
+  double hand_sum_f2_ = 0.0;      // Σ |the hand's force|² over the steps with it on
+  Vector3 hand_start_ = Vector3::Zero();  // the gripper when the hand's first step came
   std::int64_t t0_ns_ = 0;
   std::unique_ptr<SpscRing<EmulatorLogRecord>> ring_;
   std::unique_ptr<LogWriter<EmulatorLogRecord>> writer_;
@@ -476,9 +479,31 @@ void Emulator::plant_step(long k, std::int64_t lag_ns) {
   stream_ft();
   if (both_command_s_ >= 0) {
     operator_->apply(plant_.time() - both_command_s_, plant_);
+    observe_hand(plant_.time() - both_command_s_);
     for (StrikingBody& strike : strikes_) strike.apply(plant_.time() - both_command_s_, plant_.timestep(), plant_);
   }
   plant_.step();
+}
+
+// The hand's force the step applies (Operator::hand_force: zero in other modes) and where it has
+// moved the gripper, while both arms are in command mode (what the robot's estimate covers).
+void Emulator::observe_hand(double t) {
+  if (operator_->mode() != OperatorMode::external_force) return;
+  for (const auto& a : arms_) {
+    if (a->krc.cycle().state != FriState::command) return;
+  }
+  EmulatedHandStatistics& h = stats_.hand;
+  const Vector3 gripper = plant_.gripper_pose().position;
+  if (h.steps++ == 0) hand_start_ = gripper;
+  const Vector3 f = operator_->hand_force(t, plant_);
+  hand_sum_f2_ += f.squaredNorm();
+  h.force_rms_N = std::sqrt(hand_sum_f2_ / static_cast<double>(h.steps));
+  if (f.norm() > h.force_peak_N) {
+    h.force_peak_N = f.norm();
+    h.force_peak_world_N = {f.x(), f.y(), f.z()};
+  }
+  const Vector3 moved = gripper - hand_start_;
+  h.gripper_displacement_m = {moved.x(), moved.y(), moved.z()};
 }
 
 EmulatorStatistics Emulator::run() {

@@ -35,10 +35,55 @@ CollisionDetectorSettings collision_settings(const HybridControllerConfig& c, in
 
 }  // namespace
 
+HandForceEstimate::HandForceEstimate(const DualArmSetup& setup, const std::string& push_link)
+    : base_A_(setup.arm_A.base_in_world),
+      inertia_A_(setup.arm_A.dof),
+      solved_A_(VectorX::Zero(setup.arm_A.dof)),
+      hand_A_(VectorX::Zero(setup.arm_A.dof)) {
+  if (!push_link.empty()) {
+    ArmSetup chain = setup.arm_A;
+    chain.tip_link = push_link;
+    push_arm_ = make_arm_model(setup, chain, ArmBackend::fast);
+    push_terms_.resize(push_arm_->dof());
+  }
+  contact_jacobian_ = MatrixX::Zero(push_arm_ ? 6 : 3, setup.arm_A.dof);
+  forces_ = VectorX::Zero(contact_jacobian_.rows());
+}
+
+HandForceEstimate::~HandForceEstimate() = default;
+
+void HandForceEstimate::reset() {
+  gripper_force_.setZero();
+  relative_disturbance_.setZero();
+}
+
+void HandForceEstimate::update(const MomentumObserverModel& model_A, const ArmTerms& A, const HybridControllerData& controller,
+                               const Eigen::Ref<const VectorX>& q_A, const Eigen::Ref<const VectorX>& dq_A,
+                               const Eigen::Ref<const VectorX>& beyond_contact_A) {
+  const Eigen::Index nA = hand_A_.size();
+  contact_jacobian_.topRows(3) = A.jacobian.topRows(3);
+  if (push_arm_) {
+    const int k = push_arm_->dof();
+    push_arm_->compute(q_A.head(k), dq_A.head(k), push_terms_);
+    contact_jacobian_.bottomRows(3).leftCols(k) = push_terms_.jacobian.topRows(3);
+  }
+  // The hand's force and the compensated disturbance from what the contact leaves of r as it is
+  // now (the detector's lagged and handle-free torques are its own), less the band the friction
+  // model cannot resolve near rest: stick-slip there is not a hand.
+  hand_A_ = beyond_contact_A;
+  remove_friction_uncertainty(model_A, dq_A, hand_A_);
+  contact_forces(contact_jacobian_, hand_A_, kContactDamping, forces_);
+  gripper_force_ = forces_.head<3>();
+
+  inertia_A_.compute(A.inertia);
+  solved_A_ = hand_A_;
+  inertia_A_.solveInPlace(solved_A_);
+  relative_disturbance_.noalias() = controller.relative.jacobian.leftCols(nA) * solved_A_;
+}
+
 ExternalForceEstimate::ExternalForceEstimate(const DualArmSetup& setup, const HybridControllerConfig& config,
                                              TorqueSignal signal, const std::string& push_link, bool contact_on_A)
-    : base_A_(setup.arm_A.base_in_world),
-      model_A_(setup.arm_A.dof, observer_settings(config, setup.arm_A, 0, setup.arm_A.dof, signal)),
+    : model_A_(setup.arm_A.dof, observer_settings(config, setup.arm_A, 0, setup.arm_A.dof, signal)),
       model_B_(setup.arm_B.dof, observer_settings(config, setup.arm_B, setup.arm_A.dof, setup.arm_B.dof, signal)),
       data_A_(model_A_),
       data_B_(model_B_),
@@ -52,19 +97,7 @@ ExternalForceEstimate::ExternalForceEstimate(const DualArmSetup& setup, const Hy
       collision_B_(setup.arm_B.dof, collision_settings(config, setup.arm_A.dof, setup.arm_B.dof)),
       collision_data_A_(collision_A_),
       collision_data_B_(collision_B_),
-      inertia_A_(setup.arm_A.dof),
-      solved_A_(VectorX::Zero(setup.arm_A.dof)),
-      hand_A_(VectorX::Zero(setup.arm_A.dof)) {
-  const int nA = setup.arm_A.dof;
-  if (!push_link.empty()) {
-    ArmSetup chain = setup.arm_A;
-    chain.tip_link = push_link;
-    push_arm_ = make_arm_model(setup, chain, ArmBackend::fast);
-    push_terms_.resize(push_arm_->dof());
-  }
-  contact_jacobian_ = MatrixX::Zero(push_arm_ ? 6 : 3, nA);
-  forces_ = VectorX::Zero(contact_jacobian_.rows());
-}
+      hand_(setup, push_link) {}
 
 ExternalForceEstimate::~ExternalForceEstimate() = default;
 
@@ -74,8 +107,7 @@ void ExternalForceEstimate::reset() {
   reset_contact_residual(residual_A_);
   reset_contact_residual(residual_B_);
   tau_ext_.setZero();
-  gripper_force_.setZero();
-  relative_disturbance_.setZero();
+  hand_.reset();
   reset_collision_detector(collision_data_A_);
   reset_collision_detector(collision_data_B_);
 }
@@ -100,28 +132,10 @@ void ExternalForceEstimate::update(const HybridController& controller, const Eig
   detect_collision(collision_A_, residual_A_.unexplained, collision_data_A_);
   detect_collision(collision_B_, residual_B_.unexplained, collision_data_B_);
 
-  contact_jacobian_.topRows(3) = A.jacobian.topRows(3);
-  if (push_arm_) {
-    const int k = push_arm_->dof();
-    push_arm_->compute(q.head(k), dq.head(k), push_terms_);
-    contact_jacobian_.bottomRows(3).leftCols(k) = push_terms_.jacobian.topRows(3);
-  }
-  // The hand's force and the compensated disturbance from what the contact leaves of r as it is
-  // now (the detector's lagged and handle-free torques are its own), less the band the friction
-  // model cannot resolve near rest: stick-slip there is not a hand.
-  hand_A_ = beyond_contact_.head(nA);
-  remove_friction_uncertainty(model_A_, dq.head(nA), hand_A_);
-  const VectorX& hand_A = hand_A_;
-  contact_forces(contact_jacobian_, hand_A, kContactDamping, forces_);
-  gripper_force_ = forces_.head<3>();
-
-  inertia_A_.compute(A.inertia);
-  solved_A_ = hand_A;
-  inertia_A_.solveInPlace(solved_A_);
-  relative_disturbance_.noalias() = cd.relative.jacobian.leftCols(nA) * solved_A_;
+  hand_.update(model_A_, A, cd, q.head(nA), dq.head(nA), residual_A_.beyond_contact);
 }
 
-void respond_to_external_forces(bool compensate, double yield_damping, const ExternalForceEstimate& estimate, double dt,
+void respond_to_external_forces(bool compensate, double yield_damping, const HandForceEstimate& estimate, double dt,
                                 Vector3& yield_offset, RelativeTarget& target, AbsoluteTarget& absolute) {
   if (compensate) target.acceleration -= estimate.relative_disturbance();
   if (yield_damping <= 0.0) return;

@@ -8,7 +8,7 @@ add_library(reldyn_robot_config OBJECT robot_config.cpp)
 target_link_libraries(reldyn_robot_config PUBLIC reldyn_robot_io PRIVATE reldyn_yaml reldyn_warnings)
 
 add_library(reldyn_robot_loop $<TARGET_OBJECTS:reldyn_robot_config>
-  arm_link.cpp collision_monitor.cpp ft_link.cpp task_statistics.cpp robot_log.cpp robot_loop.cpp excitation_player.cpp)
+  arm_link.cpp collision_monitor.cpp ft_link.cpp hand_statistics.cpp task_statistics.cpp robot_log.cpp robot_loop.cpp excitation_player.cpp)
 target_include_directories(reldyn_robot_loop PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(reldyn_robot_loop PUBLIC reldyn_robot_io reldyn_identify
   PRIVATE reldyn_yaml reldyn_experiment reldyn_core_internal reldyn_warnings)

@@ -62,6 +62,7 @@ CollisionMonitor::CollisionMonitor(const DualArmSetup& setup, const HybridContro
       detectors_{CollisionDetectorData(detector_models_[0]), CollisionDetectorData(detector_models_[1])},
       unexplained_both_(VectorX::Zero(kArmCount * kFriJoints)),
       beyond_contact_both_(VectorX::Zero(kArmCount * kFriJoints)),
+      hand_(setup, ""),  // the robot knows no push on A's links: a push reads as the hand's force
       contact_on_A_(contact_on_A) {
   for (std::size_t a = 0; a < kArmCount; ++a) {
     const double lag_s = 1.0 / observer_models_[a][0].gain().minCoeff();
@@ -82,13 +83,15 @@ void CollisionMonitor::reset() {
   }
   unexplained_both_.setZero();
   beyond_contact_both_.setZero();
+  hand_.reset();
   first_arm_ = first_joint_ = -1;
   first_s_ = 0.0;
   alarms_ = 0;
   peak_ratio_ = 0.0;
 }
 
-bool CollisionMonitor::update(int arm, const HybridController& controller, const Joint7& dq, const Joint7& measured_torque,
+bool CollisionMonitor::update(int arm, const HybridController& controller, const Joint7& q, const Joint7& dq,
+                              const Joint7& measured_torque,
                               std::uint16_t sequence, double t, const Joint7& krc_external) {
   const auto a = static_cast<std::size_t>(arm);
   const ArmTerms& terms = arm == 0 ? controller.arm_A_terms() : controller.arm_B_terms();
@@ -103,6 +106,7 @@ bool CollisionMonitor::update(int arm, const HybridController& controller, const
     reset_observer(observer);
     experiment::reset_contact_residual(residuals_[a]);
     since_start_[a] = 0;
+    if (arm == 0) hand_.reset();
   } else {
     since_start_[a] += step;
   }
@@ -114,6 +118,8 @@ bool CollisionMonitor::update(int arm, const HybridController& controller, const
   experiment::explain_residual(model, arm, terms, controller.data(), observer.residual, contact_on_A_, residual);
   beyond_contact_both_.segment<kFriJoints>(kFriJoints * arm) = residual.beyond_contact;
   unexplained_both_.segment<kFriJoints>(kFriJoints * arm) = residual.unexplained;
+  // The hand's force from r as it is (a restart's r rising from 0 only under-estimates it).
+  if (arm == 0) hand_.update(model, terms, controller.data(), q, dq, residual.beyond_contact);
   residual_max_[a] = residual_max_[a].cwiseMax(observer.residual.cwiseAbs());
   if (since_start_[a] >= settle_cycles_[a]) {  // r starts at 0: compare once it has settled
     krc_max_[a] = krc_max_[a].cwiseMax(krc_external.cwiseAbs());

@@ -3,8 +3,10 @@
 // torque sensors (FRI msrJntTrq, the torque on the link), at the FRI cycle, and the collision
 // detector (reldyn/control/collision_detector.hpp) on the torques the measured tool contact does
 // not explain — as the simulator's ExternalForceEstimate does, but each arm updated once per its
-// own measurement (the controller steps twice per FRI cycle, once per arm). Nothing allocates
-// after construction. Internal to reldyn_robot_loop.
+// own measurement (the controller steps twice per FRI cycle, once per arm). On A's measurements
+// also the hand's force at A's gripper (experiment::HandForceEstimate, the simulator's code), for
+// the configuration's disturbance_compensation and yield_damping. Nothing allocates after
+// construction. Internal to reldyn_robot_loop.
 #pragma once
 
 #include <array>
@@ -15,6 +17,7 @@
 #include "reldyn/control/hybrid_controller.hpp"
 #include "reldyn/control/momentum_observer.hpp"
 #include "reldyn/experiment/contact_residual.hpp"
+#include "reldyn/experiment/external_force_estimate.hpp"
 #include "reldyn/robot_io/fri_conversions.hpp"
 #include "reldyn/robot_loop/robot_loop.hpp"
 #include "reldyn/setup/dual_arm_setup.hpp"
@@ -31,7 +34,7 @@ class CollisionMonitor {
                    const CollisionConfig& config, bool contact_on_A = true);
 
   void reset();
-  // After controller.step() for a new measurement of `arm` (its q̇, msrJntTrq and FRI counter);
+  // After controller.step() for a new measurement of `arm` (its q, q̇, msrJntTrq and FRI counter);
   // t: the time the statistics report (s of the task); krc_external: the KRC's own estimate
   // (estExtJntTrq), compared with the residual only. True while that arm's alarm is raised.
   // Lost measurements widen the observer's period to the counter's step (up to kMaxStep; a
@@ -39,7 +42,8 @@ class CollisionMonitor {
   // detector pauses for kSettleTimeConstants of the observer's lag: r starts at 0, and a static
   // unexplained torque (a sensor offset, a payload the model lacks) rising to its value is not a
   // collision.
-  bool update(int arm, const HybridController& controller, const Joint7& dq, const Joint7& measured_torque,
+  // A's measurement also updates the hand's estimate.
+  bool update(int arm, const HybridController& controller, const Joint7& q, const Joint7& dq, const Joint7& measured_torque,
               std::uint16_t sequence, double t, const Joint7& krc_external);
   static constexpr int kMaxStep = 16;
   static constexpr double kSettleTimeConstants = 5.0;
@@ -52,6 +56,8 @@ class CollisionMonitor {
   // Both arms' residuals less the measured tool contact as the law counts it on each (A's door
   // handle kept): the constrained law's prediction (constraint_external_torque).
   const VectorX& beyond_contact() const { return beyond_contact_both_; }
+  // The hand's force at A's gripper and the relative disturbance, from A's newest measurement.
+  const experiment::HandForceEstimate& hand() const { return hand_; }
   // The first alarm's arm (-1: none yet).
   int first_arm() const { return first_arm_; }
   CollisionStatistics statistics() const;
@@ -69,6 +75,7 @@ class CollisionMonitor {
   long alarms_ = 0;
   double peak_ratio_ = 0.0;
   VectorX unexplained_both_, beyond_contact_both_;
+  experiment::HandForceEstimate hand_;
   std::array<std::uint16_t, kArmCount> sequence_{};
   std::array<bool, kArmCount> seen_{};
   bool contact_on_A_;

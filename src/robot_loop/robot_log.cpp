@@ -42,6 +42,8 @@ const Column kColumns[] = {
     {"collision_reacting", Components::scalar, [](const RobotLogRecord& r, std::size_t) { return double(r.collision_reacting); }},
     {"tau_ext", Components::joints, [](const RobotLogRecord& r, std::size_t i) { return r.tau_ext[i]; }},
     {"tau_fast", Components::joints, [](const RobotLogRecord& r, std::size_t i) { return r.tau_fast[i]; }},
+    {"f_hand_est", Components::xyz, [](const RobotLogRecord& r, std::size_t i) { return r.f_hand_est[i]; }},
+    {"yield_offset", Components::xyz, [](const RobotLogRecord& r, std::size_t i) { return r.yield_offset[i]; }},
 };
 
 }  // namespace

@@ -27,6 +27,8 @@ struct RobotLogRecord {
   std::uint8_t collision_reacting = 0;         // the collision reaction's torques replace the controller's
   std::array<double, 14> tau_ext{};            // the observers' residuals, τ_ext estimates (N·m)
   std::array<double, 14> tau_fast{};           // their unexplained fast parts (the detectors' input)
+  std::array<double, 3> f_hand_est{};          // the hand's estimated force at A's gripper (world, N)
+  std::array<double, 3> yield_offset{};        // A's absolute target given way to it (world, m)
 };
 
 // The CSV header line and one record's row, both from one column table.

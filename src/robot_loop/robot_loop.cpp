@@ -74,6 +74,11 @@ HybridControllerConfig robot_controller_config(const RobotConfig& c, const exper
                 "' sets delay_compensation_cycles, which reldyn robot does not support (its controller steps once per "
                 "arm's measurement); set it to 0 for the robot");
   }
+  // The yield moves A's absolute target, which only the absolute task follows.
+  if (s.configurations.at(c.configuration).yield_damping > 0.0 && !config.absolute_task) {
+    throw Error(c.path + ": configuration '" + c.configuration +
+                "' sets yield_damping without absolute_task: A's pose has no target to give way with");
+  }
   return config;
 }
 
@@ -160,6 +165,7 @@ RobotLoop::RobotLoop(const RobotConfig& config, const RobotRunOptions& options)
       kinematics_(fri_arms(config, setup_)),
       controller_config_(robot_controller_config(config, scenario_, setup_, kinematics_)),
       controller_(DualArm(kinematics_), controller_config_),
+      spec_(scenario_.configurations.at(config.configuration)),
       collision_(setup_, controller_config_, config.cycle_s, config.collision, !scenario_.plant.cabinet.enabled),
       reaction_model_(setup_.arm_A.dof, setup_.arm_B.dof, controller_config_.rate_hz, controller_config_.collision,
                       controller_config_.send_gravity, controller_config_.torque_limit),
@@ -302,6 +308,10 @@ void RobotLoop::control_step(int arm, std::int64_t now) {
   const double t = task_started_ ? seconds(task_start_ns_, now) : 0.0;
   targets_->relative(t, target_);
   targets_->absolute(t, absolute_);
+  // The hand's estimate of A's last measurement, as the simulator answers it (two half steps per
+  // cycle on an estimate that changes once per cycle: the cycle's yield).
+  experiment::respond_to_external_forces(spec_.disturbance_compensation, spec_.yield_damping, collision_.hand(),
+                                         1.0 / controller_config_.rate_hz, yield_offset_, target_, absolute_);
   try {
     // The observers' newest estimate beyond the measured contact: a push the model does not know.
     if (controller_config_.constraints.external_torque) controller_.set_external_torques(collision_.beyond_contact());
@@ -311,7 +321,7 @@ void RobotLoop::control_step(int arm, std::int64_t now) {
     request_stop(message_, true);
     return;
   }
-  collision_.update(arm, controller_, self.velocity(), joints_from_fri(self.measurement().data.measured_torque),
+  collision_.update(arm, controller_, self.position(), self.velocity(), joints_from_fri(self.measurement().data.measured_torque),
                     self.measurement().header.send_sequence, task_started_ ? t : seconds(start_ns_, now),
                     joints_from_fri(self.measurement().data.external_torque));
   // The detectors have seen this measurement before its answer goes out: a reaction starts now,
@@ -323,7 +333,10 @@ void RobotLoop::control_step(int arm, std::int64_t now) {
   if (reacting && reacted_s_ < 0.0) reacted_s_ = t;
   const VectorX& tau = reacting ? reaction_.tau : controller_.data().tau;
   for (std::size_t a = 0; a < kArmCount; ++a) copy_to(tau.segment<kFriJoints>(kFriJoints * static_cast<Eigen::Index>(a)), tau_controller_[a].data(), kFriJoints);
-  if (task_started_ && state == WatchdogState::commanding && !reacting) task_.add(t, controller_.data());
+  if (task_started_ && state == WatchdogState::commanding && !reacting) {
+    task_.add(t, controller_.data());
+    if (arm == 0) hand_.add(collision_.hand(), yield_offset_, controller_.arm_A_terms());
+  }
   ft_max_age_s_ = std::max(ft_max_age_s_, seconds(ft_.received_ns(), now));
   stepped_ = true;
 }
@@ -356,6 +369,7 @@ void RobotLoop::excitation_step(int arm, std::int64_t now) {
 void RobotLoop::start_task(std::int64_t now) {
   controller_.reset(q_);
   reset_collision_reaction(reaction_);
+  yield_offset_.setZero();  // A's pose gives way from where commanding starts
   kinematics_.compute_kinematics(q_, zeros_, start_);
   const Pose relative{start_.relative.rotation, start_.relative.position};
   const Pose& gripper = start_.arm_A.tip;
@@ -489,6 +503,8 @@ void RobotLoop::log(int arm, std::int64_t now, std::int64_t computed_ns) {
     copy_to(collision_.observer(a).residual, r.tau_ext.data() + kFriJoints * a, kFriJoints);
     copy_to(collision_.detector(a).fast, r.tau_fast.data() + kFriJoints * a, kFriJoints);
   }
+  copy_to(collision_.hand().gripper_force_world(), r.f_hand_est.data(), 3);
+  copy_to(base_A_.rotation * yield_offset_, r.yield_offset.data(), 3);
   ring_->try_push(r);
 }
 
@@ -522,6 +538,7 @@ RobotRunStatistics RobotLoop::finish() {
   s.collision = collision_.statistics();
   s.collision.reaction = name_of(controller_config_.collision.kind);
   s.collision.reacted_s = reacted_s_;
+  s.hand = hand_.result(spec_.disturbance_compensation, spec_.yield_damping);
   if (commanding_since_ns_ != 0) {
     s.commanded_s = seconds(commanding_since_ns_, commanding_until_ns_ != 0 ? commanding_until_ns_ : monotonic_ns());
   }

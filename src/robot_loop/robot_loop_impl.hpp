@@ -10,6 +10,7 @@
 #include "excitation_player.hpp"
 #include "collision_monitor.hpp"
 #include "ft_link.hpp"
+#include "hand_statistics.hpp"
 #include "reldyn/robot_io/log_writer.hpp"
 #include "reldyn/robot_loop/robot_loop.hpp"
 #include "reldyn/robot_io/watchdog.hpp"
@@ -37,6 +38,8 @@ class RobotLoop {
   const ArmLink& link(int arm) const { return *links_[static_cast<std::size_t>(arm)]; }
   const FtLink& ft() const { return ft_; }
   const CollisionMonitor& collision() const { return collision_; }
+  // A's absolute target given way to the hand so far (A's base, m).
+  const Vector3& yield_offset() const { return yield_offset_; }
   // "arm A (KRC 192.168.0.10 to 0.0.0.0:49938), ..." and how long the loop waits for them: the
   // start-up line, so that a wait for a robot that is not there is not a silent one.
   std::string waiting_message() const;
@@ -64,6 +67,7 @@ class RobotLoop {
   DualArm kinematics_;  // the controller's models once more: the start pose of the task
   HybridControllerConfig controller_config_;
   HybridController controller_;
+  const experiment::ConfigurationSpec& spec_;  // the configuration's answer to the hand
   CollisionMonitor collision_;
   CollisionReactionModel reaction_model_;
   CollisionReactionData reaction_;
@@ -74,6 +78,8 @@ class RobotLoop {
   RelativeTarget target_;
   AbsoluteTarget absolute_;
   TaskAccumulator task_;
+  Vector3 yield_offset_ = Vector3::Zero();  // A's absolute target given way to the hand (A's base)
+  HandAccumulator hand_;
   Watchdog watchdog_;
   std::array<std::unique_ptr<ArmLink>, kArmCount> links_;
   FtLink ft_;

@@ -236,7 +236,7 @@ RunResult run_scenario_run(const Scenario& scenario, const RunSpec& run, const R
           targets.relative(t, target);
           targets.absolute(t, absolute);
           person->command(t, absolute);
-          respond_to_external_forces(conf.disturbance_compensation, conf.yield_damping, external, 1.0 / run.rate_hz,
+          respond_to_external_forces(conf.disturbance_compensation, conf.yield_damping, external.hand(), 1.0 / run.rate_hz,
                                      yield_offset, target, absolute);
           tau = &controller.step(m.q, m.dq, m.ft, target, config.absolute_task ? &absolute : nullptr);
         }

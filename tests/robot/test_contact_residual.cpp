@@ -24,7 +24,7 @@ void expect_same_torques(bool contact_on_A) {
   robot::CollisionMonitor robot(setup, config, 1.0 / config.rate_hz, robot::CollisionConfig{}, contact_on_A);
   VectorX q(n), dq(n), tau(n);
   controller.reset(VectorX::Constant(n, 0.4));
-  double largest_contact = 0.0, largest_unexplained = 0.0;
+  double largest_contact = 0.0, largest_unexplained = 0.0, largest_hand = 0.0;
   for (int k = 0; k < 200; ++k) {
     const double t = 1e-3 * k;
     for (int i = 0; i < n; ++i) {
@@ -38,17 +38,21 @@ void expect_same_torques(bool contact_on_A) {
     controller.step(q, dq, ft, RelativeTarget{});
     simulator.update(controller, q, dq, tau);
     for (int arm = 0; arm < 2; ++arm) {
-      robot::Joint7 v = dq.segment<7>(7 * arm), torque = tau.segment<7>(7 * arm), krc = robot::Joint7::Zero();
-      robot.update(arm, controller, v, torque, static_cast<std::uint16_t>(k), t, krc);
+      robot::Joint7 p = q.segment<7>(7 * arm), v = dq.segment<7>(7 * arm), torque = tau.segment<7>(7 * arm);
+      robot.update(arm, controller, p, v, torque, static_cast<std::uint16_t>(k), t, robot::Joint7::Zero());
     }
     ASSERT_LT((robot.unexplained() - simulator.unexplained_torques()).cwiseAbs().maxCoeff(), 1e-9) << k;
     ASSERT_LT((robot.beyond_contact() - simulator.torques_beyond_contact()).cwiseAbs().maxCoeff(), 1e-9) << k;
+    ASSERT_LT((robot.hand().gripper_force() - simulator.gripper_force()).cwiseAbs().maxCoeff(), 1e-9) << k;
+    ASSERT_LT((robot.hand().relative_disturbance() - simulator.relative_disturbance()).cwiseAbs().maxCoeff(), 1e-9) << k;
+    largest_hand = std::max(largest_hand, simulator.gripper_force().norm());
     largest_contact = std::max(largest_contact, (simulator.torques_beyond_contact() - simulator.external_torques()).norm());
     largest_unexplained = std::max(largest_unexplained, simulator.unexplained_torques().norm());
   }
   // Not a vacuous match: the contact's share and the unexplained torques were large.
   EXPECT_GT(largest_contact, 1.0);
   EXPECT_GT(largest_unexplained, 1.0);
+  EXPECT_GT(largest_hand, 1.0);
 }
 
 TEST(ContactResidual, SimulatorAndRobotAgreeWithTheContactOnA) { expect_same_torques(true); }

@@ -388,22 +388,67 @@ TEST(RobotLoop, KrcTermsReplaceTheModelsInertiaAndGravity) {
   EXPECT_FALSE(c.arm_A_terms().inertia.isApprox(model_inertia * 2.0, 1e-3));  // A keeps reldyn's model
 }
 
-// chain_cleaning with its default configuration's collision_reaction set to `kind`.
-std::string scenario_with_reaction(const std::string& kind) {
+// chain_cleaning (its setup's path made absolute) with `from` replaced by `to`.
+std::string scenario_with(const std::string& from, const std::string& to, const std::string& tag) {
   std::ifstream in(source_path("scenarios/chain_cleaning.yaml"));
   std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
-  const auto put = [&text](const std::string& from, const std::string& to) {
-    const std::size_t at = text.find(from);
-    EXPECT_NE(at, std::string::npos) << from;
-    if (at != std::string::npos) text.replace(at, from.size(), to);
+  const auto put = [&text](const std::string& a, const std::string& b) {
+    const std::size_t at = text.find(a);
+    EXPECT_NE(at, std::string::npos) << a;
+    if (at != std::string::npos) text.replace(at, a.size(), b);
   };
   put("setup: ../models/dual_lwr4.yaml", "setup: " + source_path("models/dual_lwr4.yaml"));
-  put("\n  default:\n", "\n  default:\n    collision_reaction: " + kind + "\n");
+  put(from, to);
   const std::filesystem::path path =
-      std::filesystem::temp_directory_path() / ("reldyn_rig_reaction_" + std::to_string(::getpid()) + ".yaml");
+      std::filesystem::temp_directory_path() / ("reldyn_rig_" + tag + "_" + std::to_string(::getpid()) + ".yaml");
   std::ofstream(path) << text;
   return path.string();
 }
+
+// chain_cleaning with its default configuration's collision_reaction set to `kind`.
+std::string scenario_with_reaction(const std::string& kind) {
+  return scenario_with("\n  default:\n", "\n  default:\n    collision_reaction: " + kind + "\n", "reaction");
+}
+
+// A person's force on A's still gripper as its joint torque sensors read it (msrJntTrq −= J_Aᵀ f):
+// the hand's estimate reads f, and A's absolute target gives way along it at
+// (|f| − kYieldDeadbandN) / yield_damping (the simulator's respond_to_external_forces); with
+// yield_damping 0 it holds. The scripted KRCs do not move the arms: only the target moves.
+void expect_the_hand_answered(bool yield) {
+  RobotConfig config = rig_config();
+  if (!yield) config.scenario_path = scenario_with("yield_damping: 50", "yield_damping: 0", "held");
+  RobotRig rig(config);
+  start_commanding(rig);
+  rig.run(50);
+  ASSERT_EQ(rig.state(), WatchdogState::commanding) << rig.loop.watchdog().output().reason;
+  const Vector3 f_before = rig.loop.collision().hand().gripper_force();
+  const Vector3 yield_before = rig.loop.yield_offset();
+  const Vector3 f(0.0, 20.0, -8.0);  // A's base
+  const VectorX torque = rig.loop.controller().arm_A_terms().jacobian.topRows<3>().transpose() * f;
+  for (Eigen::Index i = 0; i < 7; ++i) rig.krc[0]->measurement.data.measured_torque[i] -= static_cast<float>(torque(i));
+  rig.run(100);  // the observer settles (a 6.7 ms lag)
+  const Vector3 f_after = rig.loop.collision().hand().gripper_force();
+  std::printf("hand estimate before (%.3f, %.3f, %.3f), after (%.3f, %.3f, %.3f) N\n", f_before.x(), f_before.y(),
+              f_before.z(), f_after.x(), f_after.y(), f_after.z());
+  EXPECT_LT((f_after - f_before - f).norm(), 0.05 * f.norm());
+  const Vector3 yield_start = rig.loop.yield_offset();
+  const int cycles = rig.run(200);
+  const Vector3 moved = rig.loop.yield_offset() - yield_start;
+  if (!yield) {
+    EXPECT_EQ(rig.loop.yield_offset(), Vector3::Zero());
+    EXPECT_EQ(yield_before, Vector3::Zero());
+    return;
+  }
+  // At most one measurement of A per 2 ms cycle; a loaded machine may lose some.
+  const double expected = cycles * 0.002 * (f_after.norm() - experiment::kYieldDeadbandN) / 50.0;
+  std::printf("yield over %d cycles: %.4f m (at most %.4f)\n", cycles, moved.norm(), expected);
+  EXPECT_GT(moved.dot(f_after) / (moved.norm() * f_after.norm()), 0.999);
+  EXPECT_LE(moved.norm(), 1.02 * expected);
+  EXPECT_GE(moved.norm(), 0.5 * expected);
+}
+
+TEST(RobotLoop, AForceOnAsGripperMovesItsTargetWithAYieldDamping) { expect_the_hand_answered(true); }
+TEST(RobotLoop, AForceOnAsGripperDoesNotMoveItsTargetWithoutOne) { expect_the_hand_answered(false); }
 
 // A torque the still arm's model does not explain, stepping onto B's joint 4 (FRI msrJntTrq):
 // the observer sees it, the detector raises the alarm on B, joint 4, and the configured reaction

@@ -64,6 +64,16 @@ struct InjectedCollisionStatistics {
   std::array<double, 3> direction{};  ///< its direction of motion, world frame
 };
 
+/// The run's operator on A's gripper (an `external_force` attractor: a person's hand), the truth
+/// the robot's estimate of it (its stats' `hand`) is compared with, while both arms are in
+/// command mode.
+struct EmulatedHandStatistics {
+  std::uint64_t steps = 0;                 ///< plant steps with the hand on
+  double force_rms_N = 0.0, force_peak_N = 0.0;  ///< |the hand's force on the gripper|, world
+  std::array<double, 3> force_peak_world_N{};    ///< the force at its peak
+  std::array<double, 3> gripper_displacement_m{};  ///< A's gripper at the end from where the hand started
+};
+
 struct EmulatorOptions {
   std::string run;  ///< the scenario run: its rate is the FRI cycle, its disturbance the operator's; empty: the first run
   std::array<robot::Ipv4Endpoint, 2> fri;  ///< where each arm's measurements go (the robot PC)
@@ -106,6 +116,7 @@ struct EmulatorStatistics {
   std::uint64_t late_steps = 0;   ///< plant steps that started more than one step late (wall clock)
   double max_lag_s = 0.0;         ///< the largest such lateness
   std::vector<InjectedCollisionStatistics> collisions;  ///< per injected collision
+  EmulatedHandStatistics hand;  ///< zeros without a hand in the run's disturbance
 };
 
 /// Runs the emulator until the duration or a signal. Throws reldyn::Error (one line) for a bad

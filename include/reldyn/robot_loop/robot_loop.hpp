@@ -106,6 +106,23 @@ struct CollisionStatistics {
   double reacted_s = -1.0;    ///< when the reaction took over (s of the task); -1: never
 };
 
+/// The hand's force at A's gripper as A's joint torques estimate it (the simulator's estimate,
+/// experiment::HandForceEstimate) and A's answer to it, over A's measurements while commanding
+/// (docs/robot.md, The hand). World frame; zeros without a commanded measurement.
+struct HandStatistics {
+  bool disturbance_compensation = false;  ///< the configuration's: the estimate kept out of the relative task
+  double yield_damping_Ns_per_m = 0.0;    ///< the configuration's: A's pose gives way to it (0: held)
+  std::uint64_t samples = 0;              ///< A's commanded measurements
+  double force_rms_N = 0.0, force_peak_N = 0.0;  ///< |estimated gripper force|
+  std::array<double, 3> force_peak_world_N{};    ///< the estimate at its peak
+  double yield_offset_max_m = 0.0;               ///< the largest |yield offset| of A's absolute target
+  std::array<double, 3> yield_offset_m{};        ///< the yield offset at the end
+  /// A's gripper (the controller's kinematics of msrJntPos) from where commanding started: the
+  /// largest distance and the displacement at the end.
+  double gripper_travel_max_m = 0.0;
+  std::array<double, 3> gripper_displacement_m{};
+};
+
 struct RobotRunStatistics {
   std::array<ArmRunStatistics, kArmCount> arms;
   ConstraintStatistics constraints;
@@ -115,6 +132,7 @@ struct RobotRunStatistics {
   EndpointCounters ft_endpoint;
   TaskStatistics task;
   CollisionStatistics collision;
+  HandStatistics hand;
   double commanded_s = 0.0;          ///< time in commanding (ramp up included)
   std::string stopped_by;            ///< empty: the duration ended the run; else the cause, one line
   int signal = 0;                    ///< the signal that stopped it, or 0
