@@ -504,7 +504,8 @@ void RobotLoop::log(int arm, std::int64_t now, std::int64_t computed_ns) {
     copy_to(collision_.detector(a).fast, r.tau_fast.data() + kFriJoints * a, kFriJoints);
   }
   copy_to(collision_.hand().gripper_force_world(), r.f_hand_est.data(), 3);
-  copy_to(base_A_.rotation * yield_offset_, r.yield_offset.data(), 3);
+  const Vector3 yield_world = base_A_.rotation * yield_offset_;
+  copy_to(yield_world, r.yield_offset.data(), 3);
   ring_->try_push(r);
 }
 

@@ -85,6 +85,11 @@ def test_with_a_yield_damping_the_gripper_gives_way_to_the_hand_and_the_wiping_h
     assert moved[1] >= 0.8 * PULL, h
     assert math.hypot(moved[0], moved[2]) <= 0.3 * moved[1], h
     assert h["yield_offset_m"][1] >= 0.5 * PULL, h  # by the yield, not by the pose hold's stiffness
+    # The log's columns are the same estimate and offset, row by row.
+    last = [r for r in rows if r["state"] == 1][-1]
+    assert last["yield_offset_y"] == pytest.approx(h["yield_offset_m"][1], abs=1e-3), (last["yield_offset_y"], h)
+    logged_peak = max(math.sqrt(sum(r[f"f_hand_est_{c}"] ** 2 for c in "xyz")) for r in rows if r["state"] == 1)
+    assert logged_peak == pytest.approx(h["force_peak_N"], rel=0.05), (logged_peak, h)
     # The robot's estimate of the hand's force against the emulated hand's (measured 6.46 / 6.40 N).
     assert h["force_rms_N"] == pytest.approx(truth["force_rms_N"], rel=ESTIMATE_RMS_REL), (h, truth)
     assert h["force_peak_world_N"][1] >= 0.8 * h["force_peak_N"], h
