@@ -203,6 +203,12 @@ void run_robot_command(const RobotOptions& o) {
                 c.detected_s, c.arm == 0 ? "A" : "B", c.joint, c.reaction.c_str(),
                 c.reacted_s >= 0.0 ? (" from " + std::to_string(c.reacted_s) + " s").c_str() : " (not commanding)");
   }
+  const HandStatistics& h = s.hand;
+  if (h.samples > 0 && (h.disturbance_compensation || h.yield_damping_Ns_per_m > 0.0)) {
+    std::printf("hand: estimated force at A's gripper RMS %.2f N, peak %.2f N; A's gripper travelled %.3f m at most, yield offset %.3f m "
+                "at most\n",
+                h.force_rms_N, h.force_peak_N, h.gripper_travel_max_m, h.yield_offset_max_m);
+  }
   for (std::size_t a = 0; a < kArmCount; ++a) {
     const FriSequenceCounters& q = s.arms[a].sequence;
     if (q.jumps == 0) continue;

@@ -45,6 +45,7 @@ def hand(tmp_path):
             sessions.append(s)
             s.start_emulator(duration=TASK_S + 30)
             code, out, err = s.run_robot("--duration", TASK_S, timeout=TASK_S + 60)
+            s.out = out
             emulator = s.stop_emulator()
             # On a loaded machine the emulator can fall behind the wall clock and its KRCs rate the
             # answers late: that run says nothing about the hand and is run once more.
@@ -78,6 +79,7 @@ def test_with_a_yield_damping_the_gripper_gives_way_to_the_hand_and_the_wiping_h
     h, truth = stats["hand"], emulator["hand"]
     print(summary(stats, emulator, rows))
     assert h["yield_damping_Ns_per_m"] == 50 and h["disturbance_compensation"] is True
+    assert f"hand: estimated force at A's gripper RMS {h['force_rms_N']:.2f} N" in s.out, s.out
     assert truth["steps"] > 0 and h["samples"] >= 0.9 * TASK_S / CYCLE_S
     # A gives way along the pull (world y): the attractor's travel (measured 0.131 m of 0.12), little
     # across it.
