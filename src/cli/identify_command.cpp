@@ -69,6 +69,8 @@ void run_identify(const IdentifyOptions& o) {
   id.seed = ro.seed;
   id.duration_s = o.duration;
   id.excitation_wall_s = rec.wall_s;
+  id.passes = rec.passes;
+  id.bandwidth_share = rec.bandwidth_share;
   IdentificationFit fit;
   fit.estimator.min_velocity = o.min_velocity;
   fit.estimator.cutoff_hz = o.cutoff;

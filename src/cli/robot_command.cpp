@@ -1,8 +1,9 @@
 // `reldyn robot CONFIG.yaml [--duration S] [--stats FILE] [--dry-run]`: the hybrid controller of
 // a scenario configuration on two LWR 4+ through FRI and the F/T sensor over RDT (docs/robot.md).
-// `reldyn robot CONFIG.yaml --identify --out DIR [--duration S] [--seed N] [--amplitude RAD]`:
-// the identification's excitation through FRI instead, and the files of `reldyn identify`
-// (docs/identification.md).
+// `reldyn robot CONFIG.yaml --identify --out DIR [--duration S] [--seed N] [--amplitude RAD]
+// [--first-pass S] [--tracker-bandwidth F]`: the identification's passes through FRI instead (a
+// first small pass, its fit, the full pass; retries after a runaway, as `reldyn identify`), and
+// the files of `reldyn identify` (docs/identification.md).
 // Exit status: 0 when the duration ended the run, 3 after a safety stop, 4 when an arm or the F/T
 // sensor never answered (nothing was commanded; the wait is start_timeout_s, or the duration when
 // shorter), 128 + the signal's number after Ctrl-C (SIGINT) or SIGTERM, 2 for bad input.
@@ -27,6 +28,7 @@ constexpr int kNoAnswer = 4;
 struct RobotOptions {
   std::string config, stats, model_setup, out;
   double duration = 0.0, amplitude = identify::ExcitationOptions{}.amplitude;
+  double first_pass = identify::FirstPassOptions{}.duration_s, bandwidth = 1.0;
   long long seed = 1;
   bool dry_run = false, identify = false, no_plots = false;
 };
@@ -45,6 +47,11 @@ RobotIdentificationOptions identification_options(const RobotOptions& o) {
   io.excitation.fade_s = std::min(io.excitation.fade_s, 0.2 * duration);
   io.seed = static_cast<unsigned>(o.seed);
   identify::check_excitation_options(io.excitation);
+  if (!(o.first_pass >= 0) || !(o.first_pass <= 300)) throw Error("--first-pass must be 0 (none) to 300 s");
+  if (!(o.bandwidth > 0) || !(o.bandwidth <= 2)) throw Error("--tracker-bandwidth must be in (0, 2]");
+  io.first.duration_s = std::min(o.first_pass, duration);  // never longer than the excitation itself
+  io.bandwidth.omega *= o.bandwidth;
+  io.bandwidth.wrist_omega *= o.bandwidth;
   return io;
 }
 
@@ -52,11 +59,12 @@ RobotIdentificationOptions identification_options(const RobotOptions& o) {
 // model of the arms (the scenario's setup, or --model-setup) as the nominal one.
 void write_identification(const RobotConfig& config, const RobotOptions& o, const RobotRunOptions& ro, const RobotRunStatistics& s) {
   const RobotIdentificationRecord& r = *s.identification;
-  std::printf("excitation: %.1f s of both arms through FRI; tracking error ≤ %.4f rad; measurements filled in: A %llu, B %llu; "
-              "late answers: A %llu, B %llu\n",
-              ro.identify->excitation.duration_s, r.max_tracking_error, static_cast<unsigned long long>(r.missing_rows[0]),
+  std::printf("excitation: %zu pass%s; the last: %.1f s of both arms through FRI; tracking error ≤ %.4f rad; measurements filled in: "
+              "A %llu, B %llu; late answers: A %llu, B %llu\n",
+              r.passes.size(), r.passes.size() == 1 ? "" : "es", ro.identify->excitation.duration_s, r.max_tracking_error, static_cast<unsigned long long>(r.missing_rows[0]),
               static_cast<unsigned long long>(r.missing_rows[1]), static_cast<unsigned long long>(s.arms[0].sequence.late_answers),
               static_cast<unsigned long long>(s.arms[1].sequence.late_answers));
+  if (r.bandwidth_share < 1) std::printf("excitation: tracked at %.2g of the tracker's bandwidth (the tracker ran away above)\n", r.bandwidth_share);
   experiment::Scenario scenario = experiment::load_scenario(config.scenario_path);
   if (!config.model_setup_path.empty()) experiment::use_model_setup(scenario, config.model_setup_path);
   identify::Identification id;
@@ -64,6 +72,8 @@ void write_identification(const RobotConfig& config, const RobotOptions& o, cons
   id.seed = ro.identify->seed;
   id.duration_s = ro.identify->excitation.duration_s;
   id.excitation_wall_s = s.commanded_s;
+  id.passes = r.passes;
+  id.bandwidth_share = r.bandwidth_share;
   IdentificationFit fit;
   fit.plots = !o.no_plots;
   fit_and_write(experiment::controller_setup(scenario), r.arms[0], r.arms[1], id, fit, o.out);
@@ -135,7 +145,8 @@ nlohmann::json stats_json(const RobotRunStatistics& s) {
     const RobotIdentificationRecord& r = *s.identification;
     identification = {{"complete", r.complete}, {"max_tracking_error_rad", r.max_tracking_error},
                       {"rows", {{"A", r.arms[0].q.rows()}, {"B", r.arms[1].q.rows()}}},
-                      {"missing_rows", {{"A", r.missing_rows[0]}, {"B", r.missing_rows[1]}}}};
+                      {"missing_rows", {{"A", r.missing_rows[0]}, {"B", r.missing_rows[1]}}},
+                      {"passes", r.passes.size()}, {"bandwidth_share", r.bandwidth_share}};
   }
   return {{"arms", arms},
           {"skew_ms", {{"p50", ms(s.skew.p50)}, {"max", ms(s.skew.max)}}},
@@ -232,6 +243,10 @@ void add_robot_options(CLI::App& app) {
   cmd->add_option("--out", o->out, "With --identify: output directory");
   cmd->add_option("--seed", o->seed, "With --identify: seed of the excitation's trajectories (default 1)");
   cmd->add_option("--amplitude", o->amplitude, "With --identify: largest joint excursion from the centre (rad, default 0.5)");
+  cmd->add_option("--first-pass", o->first_pass,
+                  "With --identify: length of the first, small excitation whose fit the full one's tracker uses (s, default 10; 0: none)");
+  cmd->add_option("--tracker-bandwidth", o->bandwidth,
+                  "With --identify: factor on the excitation tracker's bandwidth (25 rad/s, 30 at the wrist; default 1)");
   cmd->add_flag("--no-plots", o->no_plots, "With --identify: skip the matplotlib plots");
   cmd->callback([o] { run_robot_command(*o); });
 }

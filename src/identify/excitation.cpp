@@ -147,7 +147,7 @@ JointTracker::JointTracker(std::unique_ptr<ArmModel> model, const DriveTrain& dr
 JointTracker::JointTracker(std::unique_ptr<ArmModel> model, const DriveTrain& drive, bool robot_adds_gravity, const VectorX& omega,
                            double zeta)
     : model_(std::move(model)), terms_(model_->dof()), armature_(drive.apparent_armature()), viscous_(drive.viscous), coulomb_(drive.coulomb),
-      acc_(model_->dof()), robot_gravity_(robot_adds_gravity) {
+      acc_(model_->dof()), robot_gravity_(robot_adds_gravity), zeta_(zeta) {
   const int n = model_->dof();
   const VectorX w = omega.size() == 0 ? two_bandwidths(n, 25.0, 30.0) : omega;
   if (w.size() != n) throw Error("joint tracker: one bandwidth per joint is needed");
@@ -157,6 +157,23 @@ JointTracker::JointTracker(std::unique_ptr<ArmModel> model, const DriveTrain& dr
   if (armature_.size() != model_->dof() || viscous_.size() != model_->dof()) {
     throw Error("joint tracker: the drive train's size differs from the arm's dof");
   }
+}
+
+TrackerTuning tracker_tuning(const DriveTrain& drive, const VectorX& omega) {
+  return {drive.apparent_armature(), drive.viscous, drive.coulomb, omega};
+}
+
+void JointTracker::tune(const TrackerTuning& t) {
+  const Eigen::Index n = model_->dof();
+  if (t.armature.size() != n || t.viscous.size() != n || t.coulomb.size() != n || t.omega.size() != n) {
+    throw Error("joint tracker: the tuning's size differs from the arm's dof");
+  }
+  if (!(t.omega.minCoeff() > 0) || !t.omega.allFinite()) throw Error("joint tracker: the bandwidths must be > 0");
+  armature_ = t.armature;
+  viscous_ = t.viscous;
+  coulomb_ = t.coulomb;
+  kp_ = t.omega.cwiseProduct(t.omega);
+  kd_ = 2.0 * zeta_ * t.omega;
 }
 
 void JointTracker::set_load(const TipLoad& load) {

@@ -174,6 +174,29 @@ std::string identified_setup_yaml(const DualArmSetup& setup, const Identificatio
          out.c_str() + "\n";
 }
 
+namespace {
+
+json number_or_null(double v) { return std::isfinite(v) ? json(v) : json(nullptr); }
+
+json passes_json(const Identification& id) {
+  json passes = json::array();
+  for (const PassRecord& p : id.passes) {
+    const auto tracker = [&](std::size_t a) { return p.fitted[a] ? "first pass" : "nominal"; };
+    passes.push_back({{"attempt", p.attempt},
+                      {"pass", p.first ? "first" : "full"},
+                      {"bandwidth_share", p.bandwidth_share},
+                      {"duration_s", p.duration_s},
+                      {"amplitude_rad", p.amplitude_rad},
+                      {"tracker", {{"A", tracker(0)}, {"B", tracker(1)}}},
+                      {"outcome", p.outcome},
+                      {"message", p.message.empty() ? json(nullptr) : json(p.message)},
+                      {"max_tracking_error_rad", number_or_null(p.max_tracking_error_rad)}});
+  }
+  return {{"bandwidth_share", id.bandwidth_share}, {"passes", passes}};
+}
+
+}  // namespace
+
 std::string identification_json(const DualArmSetup& setup, const Identification& id) {
   const double arm_seconds = 2.0 * id.duration_s;
   const json out = {{"source", id.source},
@@ -183,6 +206,7 @@ std::string identification_json(const DualArmSetup& setup, const Identification&
                     {"cost", {{"excitation_wall_s", id.excitation_wall_s},
                               {"estimation_wall_s", id.estimation_wall_s},
                               {"wall_s_per_arm_second", (id.excitation_wall_s + id.estimation_wall_s) / std::max(arm_seconds, 1e-9)}}},
+                    {"excitation", passes_json(id)},
                     {"dof", {{"A", setup.arm_A.dof}, {"B", setup.arm_B.dof}}},
                     {"arms", {{"A", arm_json(setup.arm_A, id.A)}, {"B", arm_json(setup.arm_B, id.B)}}}};
   return out.dump(1) + "\n";

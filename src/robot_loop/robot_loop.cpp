@@ -2,6 +2,7 @@
 #include "reldyn/robot_loop/robot_loop.hpp"
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <csignal>
 #include <cstdio>
@@ -187,9 +188,25 @@ RobotLoop::RobotLoop(const RobotConfig& config, const RobotRunOptions& options)
     writer_ = std::make_unique<LogWriter<RobotLogRecord>>(*ring_, config.log_path, robot_log_header(), write_robot_log_row);
   }
   next_supervision_ns_ = start_ns_;
+  if (player_) {
+    fitter_ = std::thread([this] {
+      while (!stop_fitter_.load(std::memory_order_relaxed)) {
+        if (const std::optional<std::string> line = player_->between_passes()) {
+          if (options_.say) options_.say("identify: " + *line);
+        } else {
+          std::this_thread::sleep_for(std::chrono::milliseconds(2));
+        }
+      }
+    });
+  }
 }
 
-RobotLoop::~RobotLoop() = default;
+RobotLoop::~RobotLoop() { stop_fitter(); }
+
+void RobotLoop::stop_fitter() {
+  stop_fitter_.store(true, std::memory_order_relaxed);
+  if (fitter_.joinable()) fitter_.join();
+}
 
 std::string RobotLoop::waiting_message() const {
   char deadline[32];
@@ -428,6 +445,10 @@ void RobotLoop::check_stop(std::int64_t now) {
     stop_for_silence(answer_deadline_s_);
     return;
   }
+  if (const char* failure = player_ ? player_->failure() : nullptr) {
+    request_stop(failure, true);
+    return;
+  }
   if (player_ && player_->done()) {
     request_stop(kIdentificationDone, false);
     return;
@@ -494,6 +515,7 @@ void RobotLoop::log(int arm, std::int64_t now, std::int64_t computed_ns) {
 
 RobotRunStatistics RobotLoop::finish() {
   ft_.stop_streaming();
+  stop_fitter();
   RobotRunStatistics s;
   if (writer_) {
     writer_->stop();

@@ -2,9 +2,11 @@
 // setup + iterate() until done + finish()). Internal to reldyn_robot_loop.
 #pragma once
 
+#include <atomic>
 #include <memory>
 #include <optional>
 #include <string>
+#include <thread>
 
 #include "arm_link.hpp"
 #include "excitation_player.hpp"
@@ -55,6 +57,7 @@ class RobotLoop {
   void request_stop(const char* reason, bool fault);
   bool released(std::int64_t now) const;
   void log(int arm, std::int64_t now, std::int64_t computed_ns);
+  void stop_fitter();
   double seconds(std::int64_t since_ns, std::int64_t now) const { return 1e-9 * static_cast<double>(now - since_ns); }
 
   RobotConfig config_;
@@ -78,6 +81,10 @@ class RobotLoop {
   std::array<std::unique_ptr<ArmLink>, kArmCount> links_;
   FtLink ft_;
   std::unique_ptr<ExcitationPlayer> player_;  // with --identify: plays the excitation instead of the task
+  // With --identify: the player's work between passes (fit, next plan, the operator's lines), at
+  // normal priority, off the real-time thread.
+  std::thread fitter_;
+  std::atomic<bool> stop_fitter_{false};
   std::unique_ptr<SpscRing<RobotLogRecord>> ring_;
   std::unique_ptr<LogWriter<RobotLogRecord>> writer_;
 

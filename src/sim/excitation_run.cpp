@@ -20,12 +20,6 @@ using namespace reldyn::experiment;
 
 namespace {
 
-std::string fmt_share(double share) {
-  char buf[32];
-  std::snprintf(buf, sizeof buf, "%.2g", share);
-  return buf;
-}
-
 double seconds_since(std::chrono::steady_clock::time_point start) {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
 }
@@ -141,10 +135,7 @@ ExcitationRecord run_excitation(const Scenario& s, const ExcitationRunOptions& o
       const VectorX& qd = j < nA ? A.q_d : B.q_d;
       const Eigen::Index jj = j < nA ? j : j - nA;
       const double error = std::abs(qd(jj) - q_true(j));
-      if (!(error <= 0.2)) {
-        throw ExcitationRanAway("identify: the excitation ran away at t = " + std::to_string(t) + " s (joint " + plant.joint_names()[j] +
-                    "'s tracking error " + std::to_string(error) + " rad, above 0.2 rad)");
-      }
+      if (identify::ran_away(error)) throw ExcitationRanAway(identify::runaway_message(t, plant.joint_names()[j], error));
       rec.max_tracking_error = std::max(rec.max_tracking_error, error);
       rec.min_limit_distance = std::min({rec.min_limit_distance, q_true(j) - limits.lower(j), limits.upper(j) - q_true(j)});
       rec.max_velocity_ratio = std::max(rec.max_velocity_ratio, std::abs(dq_true(j)) / limits.velocity(j));
@@ -172,88 +163,42 @@ ExcitationRecord run_excitation(const Scenario& s, const ExcitationRunOptions& o
   return rec;
 }
 
-namespace {
-
-ExcitationRecord two_passes(const Scenario& s, const ExcitationRunOptions& options, const FirstPassOptions& first) {
-  if (!(std::isfinite(first.duration_s) && first.duration_s >= 0) || !(first.amplitude_share > 0 && first.amplitude_share <= 1) ||
-      !(first.bandwidth_share > 0 && first.bandwidth_share <= 1) ||
-      !(std::isfinite(first.min_velocity) && first.min_velocity >= 0)) {
-    throw Error("identify: the first pass needs a duration >= 0 s, amplitude and bandwidth shares in (0, 1] and a minimum velocity >= 0 rad/s");
-  }
-  if (first.duration_s == 0.0) return run_excitation(s, options);
-  ExcitationRunOptions small = options;
-  small.excitation.duration_s = first.duration_s;
-  small.excitation.fade_s = std::min(options.excitation.fade_s, 0.2 * first.duration_s);
-  small.excitation.amplitude *= first.amplitude_share;
-  small.excitation.velocity_share *= first.amplitude_share;
-  small.excitation.acceleration_max *= first.amplitude_share;
-  small.tracking_omega *= first.bandwidth_share;
-  small.wrist_omega *= first.bandwidth_share;
-  small.progress = nullptr;
-  // The first pass only informs the tracker: should it fail (a joint held by strong dry friction
-  // moves too little at this size: Coulomb 2.4 N·m at A1), the full one is tracked with the nominal model.
-  std::optional<ExcitationRecord> tried;
-  try {
-    tried = run_excitation(s, small);
-  } catch (const Error&) {
-    return run_excitation(s, options);
-  }
-  const ExcitationRecord& pass = *tried;
-  const DualArmSetup nominal = controller_setup(s);
-  identify::EstimatorOptions fit;
-  fit.min_velocity = first.min_velocity;
-  fit.payload = false;  // the KRC's load data is in the tracker already; the payload's fit needs the full excitation
-  ExcitationRunOptions full = options;
-  for (auto [arm, recording, drive] : {std::tuple{&nominal.arm_A, &pass.A, &full.tracker_drive_A},
-                                       std::tuple{&nominal.arm_B, &pass.B, &full.tracker_drive_B}}) {
-    const auto model = make_arm_model(nominal, *arm, ArmBackend::fast);
-    fit.decimation = std::max(1, static_cast<int>(std::lround(0.005 / recording->period_s)));
-    identify::ArmEstimate e;
-    try {
-      e = identify::estimate_arm(*model, *recording, fit);
-    } catch (const Error&) {
-      continue;  // this arm's tracker keeps the nominal model
-    }
-    // A tracker whose model is heavier than the plant tracks stiffer (rotors × 0.25 with the
-    // nominal model: 0.02 rad), a lighter one softer (A7 with 14.5 × the nominal rotor lagged
-    // 0.2 rad); the first fit's light rotors are its least certain (A7 on MuJoCo's soft dry
-    // friction, docs/identification.md): the larger of the two.
-    DriveTrain d = arm->drive;
-    d.armature = d.armature.cwiseMax(identify::armature_factor(*arm) * e.armature.value);
-    // The fitted friction is the total the command sees: the tracker's feed-forward wants that.
-    d.viscous = e.viscous.value;
-    d.coulomb = e.coulomb.value;
-    *drive = d;
-  }
-  return run_excitation(s, full);
-}
-
-}  // namespace
-
 ExcitationRecord run_two_pass_excitation(const Scenario& s, const ExcitationRunOptions& options, const FirstPassOptions& first) {
-  for (double share : options.retry_bandwidth_shares) {
-    if (!(share > 0 && share < 1)) throw Error("identify: a retry's share of the tracker's bandwidth must be in (0, 1)");
-  }
-  double share = 1.0;
-  for (std::size_t attempt = 0;; ++attempt) {
+  const identify::TrackerBandwidth bandwidth{options.tracking_omega, options.wrist_omega, options.resonance_share};
+  identify::PassSequence passes(controller_setup(s), options.excitation, bandwidth, first, options.retry_bandwidth_shares,
+                                {options.tracker_drive_A, options.tracker_drive_B});
+  const auto tell = [&](const std::string& line) {
+    if (options.note) {
+      options.note(line);
+    } else {
+      std::fprintf(stderr, "reldyn: %s\n", line.c_str());
+    }
+  };
+  for (;;) {
+    const identify::PassPlan& plan = passes.current();
     ExcitationRunOptions o = options;
-    o.tracking_omega *= share;
-    o.wrist_omega *= share;
+    o.excitation = plan.excitation;
+    o.tracking_omega *= plan.omega_share;
+    o.wrist_omega *= plan.omega_share;
+    o.tracker_drive_A = plan.drive[0];
+    o.tracker_drive_B = plan.drive[1];
+    if (plan.first) o.progress = nullptr;
+    std::optional<ExcitationRecord> rec;
     try {
-      ExcitationRecord rec = two_passes(s, o, first);
-      rec.bandwidth_share = share;
-      return rec;
+      rec = run_excitation(s, o);
     } catch (const ExcitationRanAway& e) {
-      if (attempt == options.retry_bandwidth_shares.size()) {
-        throw ExcitationRanAway(e.what() + std::string(share < 1 ? " at " + fmt_share(share) + " of the tracker's bandwidth" : ""));
-      }
-      share = options.retry_bandwidth_shares[attempt];
-      const std::string line = e.what() + std::string(": again at ") + fmt_share(share) + " of the tracker's bandwidth";
-      if (options.note) {
-        options.note(line);
-      } else {
-        std::fprintf(stderr, "reldyn: %s\n", line.c_str());
-      }
+      tell(passes.failed(e.what(), true, NAN));
+      continue;
+    } catch (const Error& e) {
+      if (!plan.first) throw;
+      tell(passes.failed(e.what(), false, NAN));  // e.g. a joint held by dry friction: the full pass with the nominal model
+      continue;
+    }
+    passes.completed(rec->A, rec->B, rec->max_tracking_error);
+    if (passes.done()) {
+      rec->bandwidth_share = passes.bandwidth_share();
+      rec->passes = passes.passes();
+      return *rec;
     }
   }
 }

@@ -455,11 +455,14 @@ TEST(RobotLoop, ServingACycleDoesNotAllocate) {
 // --identify (excitation_player.hpp): hold, move and excitation through step() and record()
 // allocate nothing, rows follow the KRC's sequence counter, and row k pairs msrJntPos of cycle k
 // with the answer to cycle k − 1 plus FRI's gravity torques; a lost measurement is filled in.
+// One pass (no first pass): done once between_passes() (the fitting thread's work) took it.
 TEST(ExcitationPlayer, RecordsByTheSequenceWithoutAllocating) {
   const DualArmSetup setup = load_dual_arm_setup(source_path("models/dual_lwr4.yaml"));
   RobotIdentificationOptions o;
   o.excitation.duration_s = 2.0;
   o.excitation.fade_s = 0.4;
+  o.excitation.amplitude = 0.1;  // the arms below move little: a tracking error below the runaway's 0.2 rad
+  o.first.duration_s = 0.0;
   const double cycle = 0.008;
   ExcitationPlayer player(setup, TipLoad{}, true, o, cycle, 0.1);
   VectorX q0(14);
@@ -471,9 +474,10 @@ TEST(ExcitationPlayer, RecordsByTheSequenceWithoutAllocating) {
   constexpr int kLost = 400;  // arm B misses this measurement
   FriMeasurement m;
   JointValues tau{}, sent{};
-  const std::uint64_t before = bench::allocation_count();
+  std::uint64_t allocations = 0;
   for (int i = 0; i < 2000 && !player.done(); ++i) {
     const auto seq = static_cast<std::uint16_t>(65200 + i);  // FRI's 16-bit counter wraps during the excitation
+    const std::uint64_t before = bench::allocation_count();
     for (int arm = 0; arm < 2; ++arm) {
       if (arm == 1 && i == kLost) continue;
       const Joint7 q = q0.segment<7>(7 * arm) + Joint7::Constant(1e-5 * i);
@@ -483,11 +487,15 @@ TEST(ExcitationPlayer, RecordsByTheSequenceWithoutAllocating) {
       sent.fill(0.5 * i);
       player.record(arm, seq, m, Joint7::Zero(), sent);
     }
+    allocations += bench::allocation_count() - before;
+    player.between_passes();
   }
-  EXPECT_EQ(bench::allocation_count() - before, 0u);
+  EXPECT_EQ(allocations, 0u);
   ASSERT_TRUE(player.done());
   const RobotIdentificationRecord r = player.result();
   EXPECT_TRUE(r.complete);
+  ASSERT_EQ(r.passes.size(), 1u);
+  EXPECT_EQ(r.passes[0].outcome, "completed");
   EXPECT_EQ(r.missing_rows[0], 0u);
   EXPECT_EQ(r.missing_rows[1], 1u);
   const long rows = static_cast<long>(2.0 / cycle) + 1;  // the excitation's rows, less the first (no answer before it)
@@ -506,6 +514,70 @@ TEST(ExcitationPlayer, RecordsByTheSequenceWithoutAllocating) {
       EXPECT_NEAR(rec.tau(k, 3), 0.5 * answer + 2.0, 1e-9) << "arm " << arm << " row " << k;
     }
   }
+}
+
+// The passes of `reldyn identify` through the player: the first pass recorded, fitted off the
+// real-time calls; the full pass, whose runaway (the arms held still while the full excitation
+// asks for 0.5 rad) brings both arms back to the centre and is retried at the next share, first
+// pass again; the last share's runaway ends the sequence with the reason. step() and record()
+// allocate nothing all the while.
+TEST(ExcitationPlayer, PlaysBothPassesAndRetriesARunaway) {
+  const DualArmSetup setup = load_dual_arm_setup(source_path("models/dual_lwr4.yaml"));
+  RobotIdentificationOptions o;
+  o.excitation.duration_s = 3.0;
+  o.excitation.fade_s = 0.4;
+  o.first.duration_s = 1.5;
+  o.retry_bandwidth_shares = {0.6};
+  const double cycle = 0.008;
+  ExcitationPlayer player(setup, TipLoad{}, true, o, cycle, 0.1);
+  VectorX q0(14);
+  for (int a = 0; a < 2; ++a) {
+    const auto model = make_arm_model(setup, a == 0 ? setup.arm_A : setup.arm_B, ArmBackend::fast);
+    q0.segment<7>(7 * a) = identify::excitation_centre(model->info().limits);
+  }
+  player.start(q0);
+  FriMeasurement m;
+  JointValues tau{}, sent{};
+  std::uint64_t allocations = 0;
+  std::vector<std::string> lines;
+  int i = 0;
+  for (; i < 5000 && !player.failure() && !player.done(); ++i) {
+    const auto seq = static_cast<std::uint16_t>(i);
+    const std::uint64_t before = bench::allocation_count();
+    for (int arm = 0; arm < 2; ++arm) {
+      const Joint7 q = q0.segment<7>(7 * arm);
+      m.data.measured_joint_position = fri_from_joints(q);
+      player.step(arm, i * cycle, seq, q, Joint7::Zero(), tau);
+      for (double t : tau) ASSERT_TRUE(std::isfinite(t));
+      sent = tau;
+      player.record(arm, seq, m, Joint7::Zero(), sent);
+    }
+    allocations += bench::allocation_count() - before;
+    if (const auto line = player.between_passes()) lines.push_back(*line);
+  }
+  EXPECT_EQ(allocations, 0u);
+  ASSERT_NE(player.failure(), nullptr) << "after " << i << " cycles";
+  EXPECT_FALSE(player.done());
+  const std::string failure = player.failure();
+  EXPECT_NE(failure.find("ran away"), std::string::npos) << failure;
+  EXPECT_NE(failure.find("at 0.6 of the tracker's bandwidth"), std::string::npos) << failure;
+  const RobotIdentificationRecord r = player.result();
+  EXPECT_FALSE(r.complete);
+  ASSERT_EQ(r.passes.size(), 4u);
+  const char* outcomes[] = {"completed", "ran away", "completed", "ran away"};
+  const double shares[] = {0.6, 1.0, 0.36, 0.6};
+  for (std::size_t k = 0; k < 4; ++k) {
+    EXPECT_EQ(r.passes[k].outcome, outcomes[k]) << k;
+    EXPECT_EQ(r.passes[k].first, k % 2 == 0) << k;
+    EXPECT_NEAR(r.passes[k].bandwidth_share, shares[k], 1e-12) << k;
+    EXPECT_EQ(r.passes[k].attempt, static_cast<int>(k / 2)) << k;
+  }
+  EXPECT_NEAR(r.passes[0].duration_s, 1.5, 1e-12);
+  EXPECT_NEAR(r.passes[0].amplitude_rad, 0.3 * 0.5, 1e-12);
+  EXPECT_GT(r.passes[1].max_tracking_error_rad, identify::kRunawayErrorRad);
+  ASSERT_EQ(lines.size(), 3u);  // first pass recorded, the retry, first pass recorded (the last runaway is the failure)
+  EXPECT_NE(lines[0].find("first pass recorded"), std::string::npos) << lines[0];
+  EXPECT_NE(lines[1].find("again at 0.6 of the tracker's bandwidth"), std::string::npos) << lines[1];
 }
 
 }  // namespace

@@ -59,6 +59,16 @@ VectorX excitation_centre(const JointLimits& limits);
 /// nominal A1).
 VectorX tracker_bandwidths(const DriveTrain& drive, int dof, double omega, double wrist_omega, double resonance_share);
 
+/// A joint tracker's model of the drives and its bandwidths, made ahead to be swapped in
+/// (JointTracker::tune) between passes without allocating.
+struct TrackerTuning {
+  VectorX armature, viscous, coulomb;  ///< apparent rotor inertia B/(1 + K_T), friction (the arm's size)
+  VectorX omega;                       ///< rad/s per joint
+};
+
+/// The tuning of `drive` (its apparent armature) at the bandwidths `omega`.
+TrackerTuning tracker_tuning(const DriveTrain& drive, const VectorX& omega);
+
 /// Joint-space tracking of an excitation on one arm:
 /// τ = (M̂(q) + B̂) (q̈_d + K_p e + K_d ė) + ĥ(q, q̇) + ĝ(q) [unless the robot adds gravity itself]
 ///     + F̂_v q̇_d + F̂_c sign(q̇_d), with M̂, ĥ, ĝ the nominal link model and B̂, F̂_v, F̂_c the
@@ -78,6 +88,9 @@ class JointTracker {
                double zeta = 1.0);
   /// The load the robot was told it carries (its load data), in the feed-forward from now on.
   void set_load(const TipLoad& load);
+  /// The drive model and bandwidths from now on (damping ratio as constructed). Does not allocate;
+  /// throws reldyn::Error for sizes other than the arm's or bandwidths that are not > 0.
+  void tune(const TrackerTuning& tuning);
   /// The torque command for measured q, q̇ and desired q_d, q̇_d, q̈_d (all of the arm's size).
   void step(const Eigen::Ref<const VectorX>& q, const Eigen::Ref<const VectorX>& dq, const Eigen::Ref<const VectorX>& q_d,
             const Eigen::Ref<const VectorX>& dq_d, const Eigen::Ref<const VectorX>& ddq_d, Eigen::Ref<VectorX> tau);
@@ -89,6 +102,7 @@ class JointTracker {
   VectorX armature_, viscous_, coulomb_, acc_;
   TipLoad load_;
   bool robot_gravity_;
+  double zeta_;
   VectorX kp_, kd_;
 };
 

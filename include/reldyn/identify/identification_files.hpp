@@ -7,7 +7,10 @@
 
 #include <string>
 
+#include <vector>
+
 #include "reldyn/identify/estimator.hpp"
+#include "reldyn/identify/two_pass.hpp"
 #include "reldyn/setup/dual_arm_setup.hpp"
 
 namespace reldyn::identify {
@@ -19,6 +22,8 @@ struct Identification {
   unsigned seed = 0;
   double duration_s = 0.0;       ///< excitation, s
   double excitation_wall_s = 0.0, estimation_wall_s = 0.0;
+  std::vector<PassRecord> passes;  ///< every pass played (PassSequence), the fitted one last
+  double bandwidth_share = 1.0;    ///< of the tracker's bandwidths, the last attempt's (below 1 after a retry)
 };
 
 /// The rotor inertia the setup's `armature` means (B, before the torque loop's reduction):
@@ -55,7 +60,9 @@ std::string identified_setup_yaml(const DualArmSetup& setup, const Identificatio
 /// identified.yaml), commanded_viscous, commanded_coulomb (the sum the command sees), and with the
 /// torque sensors motor_viscous, motor_coulomb,
 /// payload: {mass_kg, com_m, inertia_origin}} each {value, std_error}, residual_rms_Nm,
-/// torque_rms_Nm, rows; the run's seed, duration and cost; the fitted samples (plots).
+/// torque_rms_Nm, rows; the run's seed, duration and cost; excitation: {bandwidth_share, passes:
+/// [{attempt, pass ("first" | "full"), bandwidth_share, duration_s, amplitude_rad, tracker: {A, B}
+/// ("nominal" | "first pass"), outcome, message, max_tracking_error_rad}]}; the fitted samples (plots).
 std::string identification_json(const DualArmSetup& setup, const Identification& id);
 
 }  // namespace reldyn::identify

@@ -21,6 +21,7 @@
 
 #include "reldyn/identify/estimator.hpp"
 #include "reldyn/identify/excitation.hpp"
+#include "reldyn/identify/two_pass.hpp"
 
 #include "reldyn/robot_io/latency_histogram.hpp"
 #include "reldyn/robot_loop/robot_config.hpp"
@@ -29,24 +30,29 @@
 
 namespace reldyn::robot {
 
-/// `reldyn robot --identify` (docs/identification.md): the identification's excitation played
-/// through FRI in joint torque mode in place of the task, both arms, recorded for the estimator.
+/// `reldyn robot --identify` (docs/identification.md): the identification's passes
+/// (identify::PassSequence, as `reldyn identify` runs them) played through FRI in joint torque
+/// mode in place of the task, both arms, the last one recorded for the estimator.
 struct RobotIdentificationOptions {
-  identify::ExcitationOptions excitation;
-  unsigned seed = 1;             ///< arm A's trajectory; B's is seed + 1 (as `reldyn identify`)
-  double tracking_omega = 25.0;  ///< rad/s, the joint tracker's bandwidth (identify::JointTracker)
-  double wrist_omega = 30.0;     ///< rad/s, the same for the last three joints
+  identify::ExcitationOptions excitation;  ///< the full pass's
+  unsigned seed = 1;                       ///< arm A's trajectory; B's is seed + 1 (as `reldyn identify`)
+  identify::TrackerBandwidth bandwidth;    ///< the joint tracker's, before the caps and retries
+  identify::FirstPassOptions first;        ///< the first pass (duration 0: none)
+  std::vector<double> retry_bandwidth_shares = identify::kRetryBandwidthShares;
 };
 
-/// What the excitation recorded, per arm (A first): the estimator's recording (msrJntPos, and the
-/// torque that acted over each cycle: the answer to the previous measurement, plus FRI's gravity
-/// torques when the KRC adds them) and beside it q̇ (differentiated msrJntPos) and msrJntTrq.
+/// What the excitation recorded, per arm (A first): the estimator's recording of the last pass
+/// (msrJntPos, and the torque that acted over each cycle: the answer to the previous measurement,
+/// plus FRI's gravity torques when the KRC adds them) and beside it q̇ (differentiated msrJntPos)
+/// and msrJntTrq; and every pass played.
 struct RobotIdentificationRecord {
   std::array<identify::ArmRecording, kArmCount> arms;
   std::array<MatrixX, kArmCount> velocity, measured_torque;  ///< rows as arms[i].q
   std::array<std::uint64_t, kArmCount> missing_rows{};       ///< lost measurements filled in
-  double max_tracking_error = 0.0;  ///< rad, any joint during the excitation
-  bool complete = false;            ///< the whole excitation was played and recorded
+  double max_tracking_error = 0.0;  ///< rad, any joint during the last pass
+  bool complete = false;            ///< the full pass was played and recorded
+  std::vector<identify::PassRecord> passes;  ///< every pass played, the recorded one last
+  double bandwidth_share = 1.0;     ///< of the tracker's bandwidths, the last attempt's (below 1 after a retry)
 };
 
 struct RobotRunOptions {
