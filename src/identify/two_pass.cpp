@@ -19,12 +19,15 @@ std::string fmt(const char* format, double value) {
 
 std::string share_text(double share) { return fmt("%.2g", share); }
 
-// The first fit's estimator options: slower motion than the full pass, no payload (the KRC's load
-// data is in the tracker already; the payload's fit needs the full excitation).
+// The first fit's estimator options: slower motion than the full pass, and the payload: the
+// recorded torque holds the KRC's gravity with its load data, the fit's link model has no load.
+// Without the payload's columns a 0.5 kg chain in A's gripper read as A2's rotor 6 × the truth and
+// A4's viscous friction 14 × (the plant of tests/robot/test_emulated_identify.py at 125 Hz), and
+// the full pass tracked with that reached 134 % of the velocity limits (through FRI: a safety stop).
 EstimatorOptions first_fit_options(const FirstPassOptions& first, double period_s) {
   EstimatorOptions fit;
   fit.min_velocity = first.min_velocity;
-  fit.payload = false;
+  fit.payload = true;
   fit.decimation = std::max(1, static_cast<int>(std::lround(0.005 / period_s)));
   return fit;
 }

@@ -17,6 +17,7 @@ import yaml
 from test_emulated_robot import CYCLE_S, ROOT, Session, drive_scenario  # noqa: E402
 
 EXCITATION_S = 20.0
+FIRST_PASS_S = 10.0  # `reldyn identify`'s default
 ARMATURE = [1.6, 0.7, 0.9, 0.45, 0.45, 0.15, 0.07]  # nominal 1.0 1.0 0.6 0.6 0.3 0.1 0.1
 VISCOUS = [0.5, 0.9, 0.4, 0.6, 0.7, 0.3, 0.25]      # nominal 0.67 0.75 0.31 0.84 0.84 0.23 0.19
 COULOMB = [0.5, 0.2, 0.6, 0.4, 0.3, 0.5, 0.2]       # nominal 0.3 each
@@ -124,7 +125,18 @@ def test_identification_through_fri_meets_issue_27s_targets(tmp_path):
     if abs(e["B"]["mass"]) > 0.02:
         misses.append(f"B payload {e['B']['mass']:+.4f} kg")
     assert not misses, misses
+    # The two passes of `reldyn identify`, through FRI: the small first one with the nominal
+    # tracker, then the full one tracked with its fit (identification.json, the stderr line).
+    passes = result["excitation"]["passes"]
+    assert [(p["pass"], p["outcome"], p["attempt"]) for p in passes] == [("first", "completed", 0), ("full", "completed", 0)]
+    assert passes[0]["tracker"] == {"A": "nominal", "B": "nominal"} and passes[0]["bandwidth_share"] == 0.6
+    assert passes[0]["duration_s"] == FIRST_PASS_S and abs(passes[0]["amplitude_rad"] - 0.3 * 0.5) < 1e-12
+    assert passes[1]["tracker"] == {"A": "first pass", "B": "first pass"} and passes[1]["bandwidth_share"] == 1.0
+    assert passes[1]["duration_s"] == EXCITATION_S and passes[1]["max_tracking_error_rad"] < 0.05
+    assert result["excitation"]["bandwidth_share"] == 1.0
+    assert "identify: first pass recorded" in stderr and "the full pass is tracked with the first pass's fit of both arms" in stderr
     stats = s.robot_stats()
+    assert stats["identification"]["passes"] == 2
     assert stats["never_answered"] == []
     assert stats["identification"]["complete"] is True
     assert stats["identification"]["rows"]["A"] == round(EXCITATION_S / CYCLE_S)  # every cycle but the first
