@@ -111,6 +111,8 @@ def test_a_counter_jumping_ahead_is_a_warning_after_the_run(tmp_path):
     (["--identify", "--out", "OUT", "--amplitude", "-1"], "amplitude"),
     (["--identify", "--out", "OUT", "--duration", "1000"], "--duration must be at most 300 s with --identify"),
     (["--identify", "--out", "OUT", "--seed", "-2"], "--seed"),
+    (["--identify", "--out", "OUT", "--first-pass", "-1"], "--first-pass must be 0 (none) to 300 s"),
+    (["--identify", "--out", "OUT", "--tracker-bandwidth", "0"], "--tracker-bandwidth must be in (0, 2]"),
 ])
 def test_identify_names_the_bad_option_before_waiting(tmp_path, cli, args, message):
     config, _ = silent_config(tmp_path)
