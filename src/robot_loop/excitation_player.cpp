@@ -38,7 +38,7 @@ std::string arms_text(const std::array<bool, 2>& fitted) {
 
 // The operator's line once a pass is recorded, and what comes next.
 std::string recorded_line(const identify::PassRecord& r, const identify::PassSequence& s) {
-  std::string line = std::string(r.first ? "first pass" : "full pass") + " recorded: " + number("%.3g", r.duration_s) + " s, amplitude " +
+  std::string line = std::string(r.first ? "identify: first pass" : "identify: full pass") + " recorded: " + number("%.3g", r.duration_s) + " s, amplitude " +
                      number("%.3g", r.amplitude_rad) + " rad, " + number("%.2g", r.bandwidth_share) +
                      " of the tracker's bandwidth, tracking error ≤ " + number("%.4f", r.max_tracking_error_rad) + " rad";
   if (!s.done()) line += "; the full pass is tracked with " + arms_text(s.current().fitted);

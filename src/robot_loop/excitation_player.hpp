@@ -45,7 +45,7 @@ class ExcitationPlayer {
   void record(int arm, std::uint16_t sequence, const FriMeasurement& m, const Joint7& dq, const JointValues& sent);
   // Off the real-time thread, called again and again: once a pass has ended, tells the sequence
   // how it went (fitting a first pass) and readies the next pass for step(). Returns the line
-  // to tell the operator, if any. Never throws: a sequence that ends in failure sets failure().
+  // to tell the operator ("identify: ..."), if any. Never throws: a sequence that ends in failure sets failure().
   std::optional<std::string> between_passes();
   // The full pass was played, recorded and rested at the centre.
   bool done() const { return done_.load(std::memory_order_acquire); }

@@ -192,7 +192,7 @@ RobotLoop::RobotLoop(const RobotConfig& config, const RobotRunOptions& options)
     fitter_ = std::thread([this] {
       while (!stop_fitter_.load(std::memory_order_relaxed)) {
         if (const std::optional<std::string> line = player_->between_passes()) {
-          if (options_.say) options_.say("identify: " + *line);
+          if (options_.say) options_.say(*line);
         } else {
           std::this_thread::sleep_for(std::chrono::milliseconds(2));
         }
