@@ -115,6 +115,8 @@ std::string identified_model(const Scenario& plant, const SweepSpec& sw, const S
   id.seed = sim::ExcitationRunOptions{}.seed;
   id.duration_s = identify::ExcitationOptions{}.duration_s;
   id.excitation_wall_s = rec.wall_s;
+  id.passes = rec.passes;
+  id.bandwidth_share = rec.bandwidth_share;
   for (auto [estimate, arm, recording] :
        {std::tuple{&id.A, &setup.arm_A, &rec.A}, std::tuple{&id.B, &setup.arm_B, &rec.B}}) {
     const auto model = make_arm_model(setup, *arm, ArmBackend::fast);
