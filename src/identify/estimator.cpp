@@ -120,6 +120,46 @@ double velocity_at(const MatrixX& qf, Eigen::Index k, int i, double T) {
   return b > a ? (qf(b, i) - qf(a, i)) / ((b - a) * T) : 0.0;
 }
 
+
+// Holds x_j = fixed_j (where finite) in the normal equations N x = b: the other rows see it as
+// known, its own row says x_j = fixed_j.
+void hold_fixed(const VectorX& fixed, MatrixX& N, VectorX& b) {
+  for (Eigen::Index j = 0; j < fixed.size(); ++j) {
+    if (!std::isfinite(fixed(j))) continue;
+    b -= N.col(j) * fixed(j);
+    N.row(j).setZero();
+    N.col(j).setZero();
+    N(j, j) = 1.0;
+    b(j) = fixed(j);
+  }
+}
+
+// Joints whose lag correlates with their rotor beyond `limit` (|ρ| of the fit's covariance) get
+// the median of the other joints' lags, held in `fixed`; `spread` is those lags' standard
+// deviation. False when none is tied (or no joint's lag is resolved to take it from).
+bool tie_lags(const Columns& col, const VectorX& x, const MatrixX& correlation, double limit, VectorX& fixed, double& spread) {
+  std::vector<int> tied;
+  std::vector<double> resolved;
+  for (int i = 0; i < col.n; ++i) {
+    if (std::abs(correlation(col.armature(i), col.lag(i))) > limit) {
+      tied.push_back(i);
+    } else {
+      resolved.push_back(x(col.lag(i)));
+    }
+  }
+  if (tied.empty() || resolved.empty()) return false;
+  std::vector<double> sorted = resolved;
+  std::sort(sorted.begin(), sorted.end());
+  const std::size_t m = sorted.size();
+  const double median = m % 2 ? sorted[m / 2] : 0.5 * (sorted[m / 2 - 1] + sorted[m / 2]);
+  double mean = 0.0, ss = 0.0;
+  for (double v : resolved) mean += v / static_cast<double>(m);
+  for (double v : resolved) ss += (v - mean) * (v - mean);
+  spread = m > 1 ? std::sqrt(ss / static_cast<double>(m - 1)) : 0.0;
+  for (int i : tied) fixed(col.lag(i)) = median;
+  return true;
+}
+
 }  // namespace
 
 void check_estimator_options(const EstimatorOptions& o) {
@@ -130,6 +170,7 @@ void check_estimator_options(const EstimatorOptions& o) {
   if (!(std::isfinite(o.slow_guard_s) && o.slow_guard_s >= 0)) fail("the guard about slow samples must be >= 0 s");
   if (!(std::isfinite(o.trim_s) && o.trim_s >= 0)) fail("the trimmed time must be >= 0 s");
   if (!(std::isfinite(o.min_armature) && o.min_armature > 0)) fail("the smallest rotor inertia must be > 0 kg·m²");
+  if (!(o.lag_tie_correlation > 0 && o.lag_tie_correlation <= 1)) fail("the lag's tie correlation must be in (0, 1]");
 }
 
 MatrixX filtfilt_lowpass(const MatrixX& x, double period_s, double cutoff_hz) {
@@ -335,38 +376,54 @@ ArmEstimate fit_arm(ArmModel& model, const ArmRecording& rec, const EstimatorOpt
   }
   if (o.payload) lower(col.load(0)) = 0.0;
   VectorX sigma = VectorX::Ones(n), x = VectorX::Zero(p);
-  MatrixX cov(p, p);
-  for (int pass = 0; pass < 3; ++pass) {
-    for (Eigen::Index r = 0; r < S * n; ++r) {
-      const int i = joint_of[r];
-      A(r, col.lag(i)) = dtau_rows(r / n, i) - (col.drive ? x(col.armature(i)) * jerk_rows(r / n, i) : 0.0);
+  MatrixX cov(p, p), correlation(p, p);
+  const auto passes = [&](const VectorX& fixed) {
+    for (int pass = 0; pass < 3; ++pass) {
+      for (Eigen::Index r = 0; r < S * n; ++r) {
+        const int i = joint_of[r];
+        A(r, col.lag(i)) = dtau_rows(r / n, i) - (col.drive ? x(col.armature(i)) * jerk_rows(r / n, i) : 0.0);
+      }
+      MatrixX normal = MatrixX::Zero(p, p);
+      VectorX rhs = VectorX::Zero(p);
+      for (Eigen::Index r = 0; r < S * n; ++r) {
+        if (!used[r]) continue;
+        const double w = 1.0 / (sigma(joint_of[r]) * sigma(joint_of[r]));
+        normal.selfadjointView<Eigen::Lower>().rankUpdate(A.row(r).transpose(), w);
+        rhs += w * y(r) * A.row(r).transpose();
+      }
+      normal = normal.selfadjointView<Eigen::Lower>();
+      hold_fixed(fixed, normal, rhs);
+      const VectorX scale = normal.diagonal().cwiseMax(1e-300).cwiseSqrt().cwiseInverse();
+      const MatrixX scaled = scale.asDiagonal() * normal * scale.asDiagonal();
+      const Eigen::SelfAdjointEigenSolver<MatrixX> eig(scaled, Eigen::EigenvaluesOnly);
+      if (!(eig.eigenvalues()(0) > 1e-12 * eig.eigenvalues()(p - 1))) {
+        throw Error("identification: the excitation does not separate the parameters (the fit is singular)");
+      }
+      const Eigen::LDLT<MatrixX> ldlt(scaled);
+      x = scale.asDiagonal() * bounded_least_squares(scaled, scale.asDiagonal() * rhs, lower.cwiseQuotient(scale));
+      correlation = ldlt.solve(MatrixX::Identity(p, p));
+      cov = scale.asDiagonal() * correlation * scale.asDiagonal();
+      for (Eigen::Index j = 0; j < p; ++j) {
+        if (std::isfinite(fixed(j))) cov.row(j).setZero(), cov.col(j).setZero();
+      }
+      const VectorX d = correlation.diagonal().cwiseMax(1e-300).cwiseSqrt().cwiseInverse();
+      correlation = d.asDiagonal() * correlation * d.asDiagonal();
+      VectorX ss = VectorX::Zero(n);
+      for (Eigen::Index r = 0; r < S * n; ++r) {
+        if (!used[r]) continue;
+        const double e = y(r) - A.row(r).dot(x);
+        ss(joint_of[r]) += e * e;
+      }
+      for (int i = 0; i < n; ++i) sigma(i) = std::max(std::sqrt(ss(i) / per_joint[static_cast<std::size_t>(i)]), 1e-12);
     }
-    MatrixX normal = MatrixX::Zero(p, p);
-    VectorX rhs = VectorX::Zero(p);
-    for (Eigen::Index r = 0; r < S * n; ++r) {
-      if (!used[r]) continue;
-      const double w = 1.0 / (sigma(joint_of[r]) * sigma(joint_of[r]));
-      normal.selfadjointView<Eigen::Lower>().rankUpdate(A.row(r).transpose(), w);
-      rhs += w * y(r) * A.row(r).transpose();
-    }
-    normal = normal.selfadjointView<Eigen::Lower>();
-    const VectorX scale = normal.diagonal().cwiseMax(1e-300).cwiseSqrt().cwiseInverse();
-    const MatrixX scaled = scale.asDiagonal() * normal * scale.asDiagonal();
-    const Eigen::SelfAdjointEigenSolver<MatrixX> eig(scaled, Eigen::EigenvaluesOnly);
-    if (!(eig.eigenvalues()(0) > 1e-12 * eig.eigenvalues()(p - 1))) {
-      throw Error("identification: the excitation does not separate the parameters (the fit is singular)");
-    }
-    const Eigen::LDLT<MatrixX> ldlt(scaled);
-    x = scale.asDiagonal() * bounded_least_squares(scaled, scale.asDiagonal() * rhs, lower.cwiseQuotient(scale));
-    cov = scale.asDiagonal() * ldlt.solve(MatrixX::Identity(p, p)) * scale.asDiagonal();
-    VectorX ss = VectorX::Zero(n);
-    for (Eigen::Index r = 0; r < S * n; ++r) {
-      if (!used[r]) continue;
-      const double e = y(r) - A.row(r).dot(x);
-      ss(joint_of[r]) += e * e;
-    }
-    for (int i = 0; i < n; ++i) sigma(i) = std::max(std::sqrt(ss(i) / per_joint[static_cast<std::size_t>(i)]), 1e-12);
-  }
+  };
+  VectorX fixed = VectorX::Constant(p, std::numeric_limits<double>::quiet_NaN());
+  passes(fixed);
+  // A lag the data cannot tell from its joint's rotor (A7: no gravity torque, a light rotor) is
+  // the arm's: every drive has the same torque loop, and a lag off by δT reads as a rotor off by
+  // −δT F_v (A7 on issue #27's grid: lags of −5 to +11 ms for 2.8, rotors −22 % to +42 %).
+  double tied_spread = 0.0;
+  if (col.drive && tie_lags(col, x, correlation, o.lag_tie_correlation, fixed, tied_spread)) passes(fixed);
   // The weighted residuals' variance (one per row, with the fit's degrees of freedom) scales cov.
   int rows = 0;
   double weighted = 0.0;
@@ -384,6 +441,9 @@ ArmEstimate fit_arm(ArmModel& model, const ArmRecording& rec, const EstimatorOpt
   out.rows = rows;
   if (col.drive) out.armature = slice(x, cov, col.armature(0), n);
   out.lag = slice(x, cov, col.lag(0), n);
+  for (int i = 0; i < n; ++i) {
+    if (std::isfinite(fixed(col.lag(i)))) out.lag.std_error(i) = tied_spread;  // the spread of the lags it was given
+  }
   out.viscous = slice(x, cov, col.viscous(0), n);
   out.coulomb = slice(x, cov, col.coulomb(0), n);
   out.residual_rms.resize(n);

@@ -58,6 +58,11 @@ struct EstimatorOptions {
   /// kg·m² per joint (apparent, as the fit's armature): a higher lower bound, the prior's
   /// (identify::prior_armature_floor: the low end of the plausible range); empty: min_armature.
   VectorX armature_floor;
+  /// A joint whose torque lag correlates with its rotor inertia beyond this (|ρ| of the fit's
+  /// covariance) takes the median lag of the arm's other joints (the same torque loop on every
+  /// drive): on issue #27's grid A7's lag (no gravity torque to separate it) correlated at
+  /// 0.93–0.999 and came out at −5 to +11 ms for 2.8, its rotor −22 % to +42 %; 1: never tied.
+  double lag_tie_correlation = 0.9;
 };
 
 /// Throws reldyn::Error naming an option that is out of range.
