@@ -202,7 +202,9 @@ ExcitationRecord two_passes(const Scenario& s, const ExcitationRunOptions& optio
   const DualArmSetup nominal = controller_setup(s);
   identify::EstimatorOptions fit;
   fit.min_velocity = first.min_velocity;
-  fit.payload = false;  // the KRC's load data is in the tracker already; the payload's fit needs the full excitation
+  // The tip load too: without it A's recorded torque holds the load's gravity (the KRC's load
+  // data), which the first fit read as friction (A2's Coulomb friction 16 N·m for 1.8).
+  fit.payload = true;
   ExcitationRunOptions full = options;
   for (auto [arm, recording, drive] : {std::tuple{&nominal.arm_A, &pass.A, &full.tracker_drive_A},
                                        std::tuple{&nominal.arm_B, &pass.B, &full.tracker_drive_B}}) {
