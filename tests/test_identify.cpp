@@ -404,10 +404,8 @@ TEST(Identification, MeetsIssue27sTargetsOnDrawnPlants) {
   const char* env = std::getenv("RELDYN_IDENTIFY_PLANTS");
   const int plants = env ? std::max(1, std::atoi(env)) : 3;
   const double duration = env ? 30.0 : 20.0;
-  // The grid holds the wrists' rotors (A5–A7) to the issue's 20 %; it misses 6 of its 138
-  // (docs/identification.md, not met yet). The default three plants guard every other target
-  // at the issue's value and the wrists' rotors at 30 % (plant 0's A7 comes out at +23 %).
-  const double wrist_rotor_tolerance = env ? 0.20 : 0.30;
+  // Issue #27's targets, the wrists' rotors (A5–A7) at 20 %.
+  const double wrist_rotor_tolerance = 0.20;
   std::mt19937 rng(2027);
   Misses misses;
   std::printf("plant: payload | per joint A1..A7 of arm A then B: error of armature %%/viscous %%/Coulomb N·m | payload error\n");
