@@ -9,7 +9,8 @@
 /// rotor inertia, F_v, F_c the total viscous and Coulomb friction seen from the command, T the
 /// drive's torque lag (the joint torque follows the desired one as τ_J + T τ̇_J ≈ τ_d − B q̈: the
 /// torque loop's damping D_T / (1 + K_T), a sensor filter; it acts on the whole torque, gravity
-/// included, and would otherwise read as a viscous friction of −T ∂g/∂q), and
+/// included, and would otherwise read as a viscous friction of −T ∂g/∂q; a joint whose lag the
+/// data cannot tell from its rotor takes the arm's median lag: lag_tie_correlation), and
 /// φ_L = [m, m c, I_O] the tip load's ten inertial parameters (mass, first moment, inertia about
 /// the tip origin, tip frame) with Y_L its Newton–Euler regressor mapped through the tip
 /// Jacobian. q̇ and q̈ come from zero-phase low-pass filtered positions by central differences;
