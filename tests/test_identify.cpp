@@ -440,7 +440,14 @@ TEST(Identification, MeetsIssue27sTargetsOnDrawnPlants) {
       auto model = make_arm_model(setup, *arm_setup, ArmBackend::fast);
       identify::EstimatorOptions fit;
       fit.armature_floor = identify::prior_armature_floor(*arm_setup);
-      const identify::ArmEstimate e = identify::estimate_arm(*model, *recording, fit);
+      identify::ArmEstimate e;
+      try {
+        e = identify::estimate_arm(*model, *recording, fit);
+      } catch (const Error& ex) {  // e.g. a joint dry friction held too still to fit: a miss, not the grid's end
+        misses.check(false, "plant " + std::to_string(p) + " arm " + arm + ": " + ex.what());
+        row += std::string(" | ") + arm + " not fitted: " + ex.what();
+        continue;
+      }
       check_arm(arm, *arm_setup, e, d, mass, wrist_rotor_tolerance, misses, row);
     }
     std::printf("%d: %.2f kg |%s\n", p, d.payload_mass, row.c_str());
