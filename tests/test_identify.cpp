@@ -404,10 +404,8 @@ TEST(Identification, MeetsIssue27sTargetsOnDrawnPlants) {
   const char* env = std::getenv("RELDYN_IDENTIFY_PLANTS");
   const int plants = env ? std::max(1, std::atoi(env)) : 3;
   const double duration = env ? 30.0 : 20.0;
-  // The grid holds the wrists' rotors (A5–A7) to the issue's 20 %; it misses 6 of its 138
-  // (docs/identification.md, not met yet). The default three plants guard every other target
-  // at the issue's value and the wrists' rotors at 30 % (plant 0's A7 comes out at +23 %).
-  const double wrist_rotor_tolerance = env ? 0.20 : 0.30;
+  // Issue #27's targets, the wrists' rotors (A5–A7) at 20 %.
+  const double wrist_rotor_tolerance = 0.20;
   std::mt19937 rng(2027);
   Misses misses;
   std::printf("plant: payload | per joint A1..A7 of arm A then B: error of armature %%/viscous %%/Coulomb N·m | payload error\n");
@@ -442,7 +440,14 @@ TEST(Identification, MeetsIssue27sTargetsOnDrawnPlants) {
       auto model = make_arm_model(setup, *arm_setup, ArmBackend::fast);
       identify::EstimatorOptions fit;
       fit.armature_floor = identify::prior_armature_floor(*arm_setup);
-      const identify::ArmEstimate e = identify::estimate_arm(*model, *recording, fit);
+      identify::ArmEstimate e;
+      try {
+        e = identify::estimate_arm(*model, *recording, fit);
+      } catch (const Error& ex) {  // e.g. a joint dry friction held too still to fit: a miss, not the grid's end
+        misses.check(false, "plant " + std::to_string(p) + " arm " + arm + ": " + ex.what());
+        row += std::string(" | ") + arm + " not fitted: " + ex.what();
+        continue;
+      }
       check_arm(arm, *arm_setup, e, d, mass, wrist_rotor_tolerance, misses, row);
     }
     std::printf("%d: %.2f kg |%s\n", p, d.payload_mass, row.c_str());

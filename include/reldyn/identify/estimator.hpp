@@ -9,7 +9,8 @@
 /// rotor inertia, F_v, F_c the total viscous and Coulomb friction seen from the command, T the
 /// drive's torque lag (the joint torque follows the desired one as τ_J + T τ̇_J ≈ τ_d − B q̈: the
 /// torque loop's damping D_T / (1 + K_T), a sensor filter; it acts on the whole torque, gravity
-/// included, and would otherwise read as a viscous friction of −T ∂g/∂q), and
+/// included, and would otherwise read as a viscous friction of −T ∂g/∂q; a joint whose lag the
+/// data cannot tell from its rotor takes the arm's median lag: lag_tie_correlation), and
 /// φ_L = [m, m c, I_O] the tip load's ten inertial parameters (mass, first moment, inertia about
 /// the tip origin, tip frame) with Y_L its Newton–Euler regressor mapped through the tip
 /// Jacobian. q̇ and q̈ come from zero-phase low-pass filtered positions by central differences;
@@ -58,6 +59,11 @@ struct EstimatorOptions {
   /// kg·m² per joint (apparent, as the fit's armature): a higher lower bound, the prior's
   /// (identify::prior_armature_floor: the low end of the plausible range); empty: min_armature.
   VectorX armature_floor;
+  /// A joint whose torque lag correlates with its rotor inertia beyond this (|ρ| of the fit's
+  /// covariance) takes the median lag of the arm's other joints (the same torque loop on every
+  /// drive): on issue #27's grid A7's lag (no gravity torque to separate it) correlated at
+  /// 0.93–0.999 and came out at −5 to +11 ms for 2.8, its rotor −22 % to +42 %; 1: never tied.
+  double lag_tie_correlation = 0.9;
 };
 
 /// Throws reldyn::Error naming an option that is out of range.
