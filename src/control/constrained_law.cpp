@@ -358,11 +358,9 @@ void constrain_torques(const ConstraintConfig& c, double rate_hz, const VectorX&
   while (lazy_pairs &&
          (solved_result->status == qp::Status::optimal || solved_result->status == qp::Status::least_violation) &&
          arm_distance_add_violated(c.geometry, solved_result->x, data.inverse_inertia, n, p, data.arm_distance) > 0) {
-    // Rows added to infeasible rows are infeasible: straight to the least-violation problem.
-    if (solved_result->status == qp::Status::least_violation)
-      solved_result = &data.solver.solve_least_violation(p, data.has_objective_factor ? &data.objective_factor : nullptr);
-    else
-      solved_result = &solve();
+    // The solver goes on from the last solution with the new rows (rows added to infeasible
+    // rows are infeasible: it stays in the least-violation problem).
+    solved_result = &data.solver.solve_with_added_rows(p, data.has_objective_factor ? &data.objective_factor : nullptr);
     iterations += solved_result->iterations;
   }
   const qp::Result& r = *solved_result;

@@ -35,7 +35,7 @@ struct DualActiveSet {
       : G(max_n, max_n), J(max_n, max_n), R(max_n, max_n), C(max_n, max_p), CE(max_n, max_me),
         g0(max_n), c0(max_p), ce0(max_me), x(max_n), z(max_n), d(max_n), r(max_n + 1), u(max_n + 1), inverse_diagonal(max_n),
         s(max_p), tolerance(max_p), inverse_norm(max_p), active(max_n + 1), inactive(max_p), excluded(max_p), preferred(max_p),
-        id(max_p), bound_variable(max_p), bound_sign(max_p), first(max_p), length(max_p) {}
+        id(max_p), bound_variable(max_p), bound_sign(max_p), first(max_p), length(max_p), twin(max_p), needs_slack(max_p), sibling(max_p) {}
 
   enum class Outcome { solved, infeasible, inconsistent_equalities, iteration_limit, not_positive_definite };
 
@@ -45,10 +45,44 @@ struct DualActiveSet {
   VectorXi bound_variable;  // per column: the bounded variable, or −1 for a general column of C
   VectorXd bound_sign;      // +1 lower bound (x_j ≥ ...), −1 upper
   VectorXi first, length;   // a general column's nonzero range
+  VectorXi twin;            // k − 1 if column k is the negated column k − 1 (a row's two sides), else −1
+  // The elastic problem's slacks are variables only from when their row is first added: before,
+  // a slack is 0 and decoupled from the rest, so the iterates are those of the problem with every
+  // slack a variable, on fewer variables. needs_slack(k): column k's row has no slack yet;
+  // sibling(k): the row's other side's column (they share the slack), or −1.
+  VectorXi needs_slack, sibling;
+  double rho = 0.0;         // the slacks' weight
   int n = 0, me = 0, p = 0, iq = 0;
   double r_norm = 1.0;
   bool dependent = false;  // of the last directions()
   int equalities_active = 0;  // equalities in the active set (dependent ones are left out)
+  bool factored = false;      // J, R and the multipliers describe x (false: the x = 0 shortcut)
+  // Appends variable n: a slack of the elastic problem, weight rho, decoupled from the others
+  // (its column of J is its own axis, in the null space of the active normals, x = 0 on it).
+  void append_slack() {
+    const int v = n++;
+    G(v, v) = rho;
+    g0(v) = 0.0;
+    x(v) = 0.0;
+    J.row(v).head(n).setZero();
+    J.col(v).head(n).setZero();
+    J(v, v) = 1.0 / std::sqrt(rho);
+  }
+
+  // Column k's row gets its slack variable: +1 in both its sides' columns.
+  void give_slack(int k) {
+    const int v = n;
+    append_slack();
+    for (const int col : {k, sibling(k)}) {
+      if (col < 0) continue;
+      const int begin = length(col) > 0 ? first(col) : v;
+      for (int i = length(col) > 0 ? first(col) + length(col) : v; i < v; ++i) C(i, col) = 0.0;
+      C(v, col) = 1.0;
+      first(col) = begin;
+      length(col) = v + 1 - begin;
+      needs_slack(col) = 0;
+    }
+  }
   // A caller-given F with F Fᵀ = H⁻¹ for the leading given_n variables (null: factorise G).
   const MatrixXd* given_factor = nullptr;
   int given_n = 0;
@@ -113,6 +147,8 @@ struct DualActiveSet {
       if (!(G(i, i) > 0.0)) return false;
       J(i, i) = 1.0 / std::sqrt(G(i, i));
     }
+    x.head(n).setZero();
+    if (g0.head(n).isZero(0.0)) return true;
     z.head(n).noalias() = J.topLeftCorner(n, n).transpose() * g0.head(n);
     x.head(n).noalias() = J.topLeftCorner(n, n) * z.head(n);  // a negated product would be a temporary
     x.head(n) = -x.head(n);
@@ -120,12 +156,21 @@ struct DualActiveSet {
   }
 
   // d = Jᵀ n for inequality column k.
+  // Plain loops over J's contiguous columns: at these sizes Eigen's general matrix-vector kernel
+  // costs more in its set-up than in its sums.
   void transform_normal(int k) {
     const int j = bound_variable(k);
     if (j >= 0) {
       d.head(n) = bound_sign(k) * J.row(j).head(n).transpose();
-    } else {
-      d.head(n).noalias() = J.block(first(k), 0, length(k), n).transpose() * C.col(k).segment(first(k), length(k));
+      return;
+    }
+    const int f = first(k), len = length(k);
+    const double* normal = &C(f, k);
+    for (int c = 0; c < n; ++c) {
+      const double* column = &J(f, c);
+      double v = 0.0;
+      for (int i = 0; i < len; ++i) v += column[i] * normal[i];
+      d(c) = v;
     }
   }
 
@@ -142,10 +187,12 @@ struct DualActiveSet {
     const double all = d.head(n).squaredNorm(), free = d.segment(iq, n - iq).squaredNorm();
     // n_p in the span of the active normals, to rounding: the primal step is zero.
     dependent = free <= kDependence * kDependence * all;
-    if (iq < n) {
-      z.head(n).noalias() = J.block(0, iq, n, n - iq) * d.segment(iq, n - iq);
-    } else {
-      z.head(n).setZero();
+    z.head(n).setZero();
+    double* zp = z.data();
+    for (int c = iq; c < n; ++c) {  // z = J(:, iq:) d(iq:), a column at a time (contiguous)
+      const double dc = d(c);
+      const double* column = &J(0, c);
+      for (int i = 0; i < n; ++i) zp[i] += column[i] * dc;
     }
     for (int i = iq - 1; i >= 0; --i) {
       double v = d(i);
@@ -236,9 +283,20 @@ struct DualActiveSet {
   double slack(int k) const { return c0(k) + normal_dot(k, x); }
 
   // Only of the candidates most_violated() reads: the active and excluded ones are not needed.
+  // A two-sided row's upper side (twin(k) = k − 1) reuses its lower side's product.
   void slacks() {
+    int last = -2;
+    double last_dot = 0.0;
     for (int k = 0; k < p; ++k) {
-      if (inactive(k) && !excluded(k)) s(k) = slack(k);
+      if (!inactive(k) || excluded(k)) continue;
+      if (twin(k) >= 0 && twin(k) == last) {
+        s(k) = c0(k) - last_dot;
+        continue;
+      }
+      const double dot = normal_dot(k, x);
+      s(k) = c0(k) + dot;
+      last = k;
+      last_dot = dot;
     }
   }
 
@@ -263,6 +321,7 @@ struct DualActiveSet {
   }
 
   Outcome solve(int max_iterations, int& iterations) {
+    factored = false;
     iq = 0;
     r_norm = 1.0;
     equalities_active = 0;
@@ -278,6 +337,7 @@ struct DualActiveSet {
       if (most_violated() < 0) return positive_diagonal() ? Outcome::solved : Outcome::not_positive_definite;
     }
     if (!(given_factor ? use_factor() : factor())) return Outcome::not_positive_definite;
+    factored = true;
     for (int i = 0; i < me; ++i) {
       const auto normal = CE.col(i);
       d.head(n).noalias() = J.topLeftCorner(n, n).transpose() * normal.head(n);
@@ -296,11 +356,18 @@ struct DualActiveSet {
       }
     }
     equalities_active = iq;
+    return iterate(max_iterations, iterations);
+  }
+
+  // The dual steps from the present iterate (a minimiser on its active set with multipliers
+  // u ≥ 0) until no column is violated: after solve(), or after columns were appended.
+  Outcome iterate(int max_iterations, int& iterations) {
     for (;;) {
       slacks();
       const int ip = most_violated();
       if (ip < 0) return Outcome::solved;
       if (++iterations > max_iterations) return Outcome::iteration_limit;
+      if (needs_slack(ip)) give_slack(ip);
       u(iq) = 0.0;
       active(iq) = ip;
       for (;;) {  // until ip is added (full step) or found infeasible
@@ -384,7 +451,8 @@ struct Solver::Impl {
         core(s.variables + s.rows, s.equalities, 3 * s.rows + 2 * s.variables),
         was_active(2 * s.rows + 2 * s.variables),
         phase_one(2 * s.rows + 2 * s.variables),
-        active_ids(2 * s.rows + 2 * s.variables) {
+        active_ids(2 * s.rows + 2 * s.variables),
+        built_row(VectorXi::Zero(s.rows)) {
     result.x = VectorXd::Zero(s.variables);
     was_active.setZero();
     phase_one.setZero();
@@ -400,6 +468,9 @@ struct Solver::Impl {
   VectorXi phase_one;
   bool elastic_pass = false;
   VectorXi active_ids;
+  VectorXi built_row;         // per row: it had a side at the last build (it has columns)
+  bool built_elastic = false;  // the last build was the elastic problem's
+  bool resumable = false;      // the last solve ended at a solution the core still holds
   Result result;
 
   void add_column(int& k, int id, double c0, double tolerance_scale, double norm) {
@@ -414,6 +485,9 @@ struct Solver::Impl {
   void add_bound(int& k, int id, int variable, double sign, double c0) {
     core.bound_variable(k) = variable;
     core.bound_sign(k) = sign;
+    core.twin(k) = -1;
+    core.needs_slack(k) = 0;
+    core.sibling(k) = -1;
     add_column(k, id, c0, 1.0, 1.0);
   }
 
@@ -424,7 +498,8 @@ struct Solver::Impl {
     const int n = sizes.variables, m = sizes.rows;
     int with_side = 0;
     for (int i = 0; i < m; ++i) with_side += has_side(pb, i);
-    const int nv = elastic ? n + with_side : n;
+    const int nv = n;  // the elastic problem's slacks are appended as their rows are added
+    (void)with_side;
     DualActiveSet& c = core;
     c.n = nv;
     c.me = sizes.equalities;
@@ -432,45 +507,18 @@ struct Solver::Impl {
     c.G.topLeftCorner(n, n).triangularView<Eigen::Lower>() = pb.H.triangularView<Eigen::Lower>();
     c.g0.head(nv).setZero();
     c.g0.head(n) = pb.g;
-    if (elastic) {
-      const double rho = settings.elastic_weight * pb.H.diagonal().mean();
-      for (int i = n; i < nv; ++i) c.G(i, i) = rho;
-    }
+    built_elastic = elastic;
+    if (elastic) c.rho = settings.elastic_weight * pb.H.diagonal().mean();
     for (int i = 0; i < c.me; ++i) {
       c.CE.col(i).head(nv).setZero();
       c.CE.col(i).head(n) = pb.A_eq.row(i).transpose();
       c.ce0(i) = -pb.b_eq(i);
     }
-    int k = 0, slack = n;
+    int k = 0;
     for (int i = 0; i < m; ++i) {
-      if (!has_side(pb, i)) continue;
-      // The row's nonzero range [begin, end) (empty for a zero row); the column's reaches the
-      // row's slack in the elastic problem.
-      int begin = 0, end = 0;
-      for (int j = 0; j < n; ++j) {
-        if (pb.A(i, j) == 0.0) continue;
-        if (end == 0) begin = j;
-        end = j + 1;
-      }
-      const int column_begin = end > begin ? begin : (elastic ? slack : 0);
-      const int column_end = elastic ? slack + 1 : end;
-      const double row_norm = pb.A.row(i).norm();
-      for (int side = 0; side < 2; ++side) {
-        const double bound = side == 0 ? pb.lower(i) : pb.upper(i);
-        if (!std::isfinite(bound)) continue;
-        const double sign = side == 0 ? 1.0 : -1.0;
-        c.C.col(k).segment(column_begin, column_end - column_begin).setZero();
-        if (end > begin) c.C.col(k).segment(begin, end - begin) = sign * pb.A.row(i).segment(begin, end - begin).transpose();
-        if (elastic) c.C(slack, k) = 1.0;
-        c.bound_variable(k) = -1;
-        c.first(k) = column_begin;
-        c.length(k) = column_end - column_begin;
-        add_column(k, 2 * i + side, -sign * bound, std::max(row_norm, 1e-300),
-                   elastic ? std::sqrt(row_norm * row_norm + 1.0) : row_norm);
-      }
-      // No bound s ≥ 0: a negative slack only tightens its row and costs ½ρs², so the elastic
-      // problem's minimiser has s ≥ 0 without it, and the method need not add and drop it.
-      if (elastic) ++slack;
+      built_row(i) = has_side(pb, i);
+      if (!built_row(i)) continue;
+      add_row(pb, i, elastic, k);
     }
     for (int j = 0; j < n; ++j) {
       for (int side = 0; side < 2; ++side) {
@@ -483,13 +531,70 @@ struct Solver::Impl {
     c.p = k;
   }
 
+  // Row i's columns (a side each) from column k on; in the elastic problem each will get the
+  // row's slack when first added (DualActiveSet::give_slack).
+  void add_row(const Problem& pb, int i, bool elastic, int& k) {
+    const int n = sizes.variables;
+    DualActiveSet& c = core;
+    // The row's nonzero range [begin, end) (empty for a zero row).
+    int begin = 0, end = 0;
+    for (int j = 0; j < n; ++j) {
+      if (pb.A(i, j) == 0.0) continue;
+      if (end == 0) begin = j;
+      end = j + 1;
+    }
+    const double row_norm = pb.A.row(i).norm();
+    const int first_column = k;
+    for (int side = 0; side < 2; ++side) {
+      const double bound = side == 0 ? pb.lower(i) : pb.upper(i);
+      if (!std::isfinite(bound)) continue;
+      const double sign = side == 0 ? 1.0 : -1.0;
+      if (end > begin) c.C.col(k).segment(begin, end - begin) = sign * pb.A.row(i).segment(begin, end - begin).transpose();
+      c.bound_variable(k) = -1;
+      c.first(k) = end > begin ? begin : 0;
+      c.length(k) = end - begin;
+      // The upper side's normal is the lower side's negated, but for a slack's +1.
+      c.twin(k) = side == 1 && !elastic && std::isfinite(pb.lower(i)) ? k - 1 : -1;
+      c.needs_slack(k) = elastic;
+      c.sibling(k) = -1;
+      if (k > first_column) {
+        c.sibling(k) = k - 1;
+        c.sibling(k - 1) = k;
+      }
+      add_column(k, 2 * i + side, -sign * bound, std::max(row_norm, 1e-300),
+                 elastic ? std::sqrt(row_norm * row_norm + 1.0) : row_norm);
+    }
+    // No bound s ≥ 0: a negative slack only tightens its row and costs ½ρs², so the elastic
+    // problem's minimiser has s ≥ 0 without it, and the method need not add and drop it.
+  }
+
+  // Appends the columns of the rows that have a side now and had none at the last build (with a
+  // slack each in the elastic problem); false if there are none.
+  bool append_rows(const Problem& pb) {
+    DualActiveSet& c = core;
+    int k = c.p;
+    const int before = k;
+    for (int i = 0; i < sizes.rows; ++i) {
+      if (built_row(i) || !has_side(pb, i)) continue;
+      built_row(i) = 1;
+      const int first_new = k;
+      add_row(pb, i, built_elastic, k);
+      for (int j = first_new; j < k; ++j) {
+        c.inactive(j) = 1;
+        c.excluded(j) = 0;
+      }
+    }
+    c.p = k;
+    return k > before;
+  }
+
   static bool has_side(const Problem& pb, int i) { return pb.lower(i) > -kInf || pb.upper(i) < kInf; }
 
   bool valid(const Problem& pb) const {
-    if (!pb.H.allFinite() || !pb.g.allFinite() || !pb.A_eq.allFinite() || !pb.b_eq.allFinite() || !pb.A.allFinite())
-      return false;
+    if (!pb.H.allFinite() || !pb.g.allFinite() || !pb.A_eq.allFinite() || !pb.b_eq.allFinite()) return false;
     for (int i = 0; i < sizes.rows; ++i) {
       if (std::isnan(pb.lower(i)) || std::isnan(pb.upper(i)) || pb.lower(i) == kInf || pb.upper(i) == -kInf) return false;
+      if (has_side(pb, i) && !pb.A.row(i).allFinite()) return false;  // a row without sides is not read
     }
     for (int j = 0; j < sizes.variables; ++j) {
       if (std::isnan(pb.x_lower(j)) || std::isnan(pb.x_upper(j)) || pb.x_lower(j) > pb.x_upper(j)) return false;
@@ -520,7 +625,9 @@ struct Solver::Impl {
     return worst;
   }
 
-  const Result& solve(const Problem& pb, const MatrixXd* factor, bool elastic_only = false) {
+  enum class Mode { full, elastic_only, added_rows };
+
+  const Result& solve(const Problem& pb, const MatrixXd* factor, Mode mode = Mode::full) {
     const Sizes s = pb.sizes();
     if (s.variables != sizes.variables || s.equalities != sizes.equalities || s.rows != sizes.rows ||
         pb.H.rows() != s.variables || pb.H.cols() != s.variables || pb.A_eq.rows() != s.equalities ||
@@ -537,6 +644,8 @@ struct Solver::Impl {
     result.active = 0;
     core.given_factor = factor;
     core.given_n = s.variables;
+    const bool resume = mode == Mode::added_rows && resumable;
+    resumable = false;
     if (!valid(pb) || (factor && !factor->allFinite())) {
       result.x.setZero();
       result.status = Status::invalid;
@@ -546,15 +655,20 @@ struct Solver::Impl {
     }
     using Outcome = DualActiveSet::Outcome;
     Outcome outcome = Outcome::infeasible;
-    Status status = Status::optimal;
-    if (!elastic_only) {
+    bool elastic = false;
+    if (resume) {
+      // The last solution is dual feasible for the problem with more rows: the dual steps go on
+      // from it (only the new columns can be violated).
+      elastic = built_elastic;
+      outcome = append_rows(pb) ? core.iterate(settings.max_iterations, result.iterations) : Outcome::solved;
+    } else if (mode != Mode::elastic_only) {
       build(pb, false);
       outcome = core.solve(settings.max_iterations, result.iterations);
     }
-    if (outcome == Outcome::infeasible) {
+    if (!elastic && outcome == Outcome::infeasible) {
       // The elastic problem's solution keeps most of what made the rows infeasible active: it
       // adds those first.
-      for (int i = core.equalities_active; !elastic_only && i <= core.iq; ++i) {
+      for (int i = core.equalities_active; mode != Mode::elastic_only && i <= core.iq; ++i) {
         const int id = core.id(core.active(i));
         if (id >= 0) phase_one(id) = 1;
       }
@@ -563,8 +677,10 @@ struct Solver::Impl {
       elastic_pass = false;
       phase_one.setZero();
       outcome = core.solve(settings.max_iterations, result.iterations);
-      status = Status::least_violation;
+      elastic = true;
     }
+    Status status = elastic ? Status::least_violation : Status::optimal;
+    resumable = outcome == Outcome::solved && core.factored;
     switch (outcome) {
       case Outcome::solved: break;
       case Outcome::infeasible:
@@ -604,12 +720,18 @@ const Result& Solver::solve(const Problem& problem, const MatrixXd& inverse_fact
   return impl_->solve(problem, &inverse_factor);
 }
 const Result& Solver::solve_least_violation(const Problem& problem, const MatrixXd* inverse_factor) {
-  return impl_->solve(problem, inverse_factor, true);
+  return impl_->solve(problem, inverse_factor, Impl::Mode::elastic_only);
+}
+const Result& Solver::solve_with_added_rows(const Problem& problem, const MatrixXd* inverse_factor) {
+  return impl_->solve(problem, inverse_factor, Impl::Mode::added_rows);
 }
 const Result& Solver::result() const { return impl_->result; }
 const Sizes& Solver::sizes() const { return impl_->sizes; }
 const Settings& Solver::settings() const { return impl_->settings; }
-void Solver::forget_active_set() { impl_->was_active.setZero(); }
+void Solver::forget_active_set() {
+  impl_->was_active.setZero();
+  impl_->resumable = false;
+}
 const int* Solver::active_set() const { return impl_->active_ids.data(); }
 
 }  // namespace reldyn::qp

@@ -50,7 +50,7 @@ enum class Status {
   least_violation,  ///< the rows were infeasible: x solves the elastic problem
   infeasible,       ///< even the equalities and bounds cannot hold together (x: last iterate)
   max_iterations,   ///< stopped at Settings::max_iterations (x: last iterate, not necessarily feasible)
-  invalid,          ///< H not positive definite, a bound pair crossed, or a non-finite input (x = 0)
+  invalid,          ///< H not positive definite, a bound pair crossed, or a non-finite input (x = 0; a row with both sides infinite is not read)
 };
 
 /// Name of a status ("optimal", ...), for logs and errors.
@@ -103,6 +103,14 @@ class Solver {
   /// problem whose last solve was least_violation (a superset of infeasible rows is infeasible),
   /// where it gives what solve() would. inverse_factor: as above, or null. Allocation-free.
   const Result& solve_least_violation(const Problem& problem, const Eigen::MatrixXd* inverse_factor = nullptr);
+  /// The last solve's problem with rows added: rows whose sides were both infinite there have a
+  /// side now, nothing else changed (not checked: another change solves another problem). The
+  /// last solution is dual feasible for it, so the method goes on from there (the last solve's
+  /// phase: an added row gets a slack in the elastic problem) instead of starting again; the rows
+  /// turning the problem infeasible lead to the elastic problem as in solve(). A full solve where
+  /// the last one did not end at a solution or took the x = 0 shortcut. result().iterations: this
+  /// call's. inverse_factor: as above, or null. Allocation-free.
+  const Result& solve_with_added_rows(const Problem& problem, const Eigen::MatrixXd* inverse_factor = nullptr);
   const Result& result() const;
   const Sizes& sizes() const;
   const Settings& settings() const;
