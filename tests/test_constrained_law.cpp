@@ -7,6 +7,8 @@
 
 #include <cmath>
 #include <cstdio>
+#include <limits>
+#include <random>
 
 #include "cycle_bench.hpp"
 #include "reldyn/backends/arm_backend.hpp"
@@ -203,6 +205,59 @@ Extremes run_towards_limit(bool constrained, double rate_hz, bool delay = false,
     e.max_velocity_ratio = std::max(e.max_velocity_ratio, (loop.dq.cwiseAbs().array() / limits.velocity.array()).maxCoeff());
   }
   return e;
+}
+
+// The pair rounds' solver call: rows given sides after a solve (the others unchanged) continue
+// from its solution; the result must be a fresh solver's on the whole problem, feasible
+// (optimal) and infeasible (least violation) alike, with and without a given factor.
+TEST(QpAddedRows, GoOnToTheSolutionOfTheWholeProblem) {
+  std::mt19937 rng(29);
+  std::normal_distribution<double> normal;
+  const int n = 8, m = 12;
+  int optimal = 0, least_violation = 0;
+  for (int trial = 0; trial < 60; ++trial) {
+    qp::Problem p(qp::Sizes{n, 0, m});
+    const MatrixX M = MatrixX::NullaryExpr(n, n, [&] { return normal(rng); });
+    p.H = M * M.transpose() + MatrixX::Identity(n, n);
+    p.g = VectorX::NullaryExpr(n, [&] { return normal(rng); });
+    const MatrixX A = MatrixX::NullaryExpr(m, n, [&] { return normal(rng); });
+    // Rows 0..5 first; rows 6..11 added after. Half the trials tight enough to be infeasible.
+    const double width = trial % 2 ? 0.05 : 2.0;
+    VectorX lower(m), upper(m);
+    for (int i = 0; i < m; ++i) {
+      const double centre = normal(rng);
+      lower(i) = i % 3 == 2 ? -std::numeric_limits<double>::infinity() : centre - width;
+      upper(i) = i % 3 == 1 ? std::numeric_limits<double>::infinity() : centre + width;
+    }
+    p.x_lower.setConstant(-3.0);
+    p.x_upper.setConstant(3.0);
+    for (int i = 0; i < m / 2; ++i) {
+      p.A.row(i) = A.row(i);
+      p.lower(i) = lower(i);
+      p.upper(i) = upper(i);
+    }
+    const Eigen::LLT<MatrixX> llt(p.H);
+    const MatrixX factor = MatrixX(llt.matrixL()).inverse().transpose();  // F Fᵀ = H⁻¹
+    const bool given = trial % 4 < 2;
+    qp::Solver going_on(p.sizes());
+    const qp::Result& first = given ? going_on.solve(p, factor) : going_on.solve(p);
+    ASSERT_TRUE(first.status == qp::Status::optimal || first.status == qp::Status::least_violation);
+    for (int i = m / 2; i < m; ++i) {
+      p.A.row(i) = A.row(i);
+      p.lower(i) = lower(i);
+      p.upper(i) = upper(i);
+    }
+    const qp::Result& more = going_on.solve_with_added_rows(p, given ? &factor : nullptr);
+    qp::Solver fresh(p.sizes());
+    const qp::Result& whole = fresh.solve(p);
+    ASSERT_EQ(more.status, whole.status) << "trial " << trial;
+    EXPECT_LT((more.x - whole.x).cwiseAbs().maxCoeff(), 1e-8 * (1.0 + whole.x.cwiseAbs().maxCoeff())) << "trial " << trial;
+    EXPECT_NEAR(more.objective, whole.objective, 1e-8 * (1.0 + std::abs(whole.objective))) << "trial " << trial;
+    optimal += whole.status == qp::Status::optimal;
+    least_violation += whole.status == qp::Status::least_violation;
+  }
+  EXPECT_GE(optimal, 10);  // both kinds were tried
+  EXPECT_GE(least_violation, 10);
 }
 
 TEST(ConstrainedLaw, KeepsAJointPositionLimitTheUnconstrainedLawCrosses) {

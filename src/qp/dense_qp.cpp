@@ -35,7 +35,7 @@ struct DualActiveSet {
       : G(max_n, max_n), J(max_n, max_n), R(max_n, max_n), C(max_n, max_p), CE(max_n, max_me),
         g0(max_n), c0(max_p), ce0(max_me), x(max_n), z(max_n), d(max_n), r(max_n + 1), u(max_n + 1), inverse_diagonal(max_n),
         s(max_p), tolerance(max_p), inverse_norm(max_p), active(max_n + 1), inactive(max_p), excluded(max_p), preferred(max_p),
-        id(max_p), bound_variable(max_p), bound_sign(max_p), first(max_p), length(max_p), twin(max_p), needs_slack(max_p), sibling(max_p) {}
+        id(max_p), bound_variable(max_p), bound_sign(max_p), first(max_p), length(max_p), twin(max_p), needs_slack(max_p), sibling(max_p), slack_var(max_p) {}
 
   enum class Outcome { solved, infeasible, inconsistent_equalities, iteration_limit, not_positive_definite };
 
@@ -51,6 +51,7 @@ struct DualActiveSet {
   // slack a variable, on fewer variables. needs_slack(k): column k's row has no slack yet;
   // sibling(k): the row's other side's column (they share the slack), or −1.
   VectorXi needs_slack, sibling;
+  VectorXi slack_var;       // column k's slack variable (its +1 entry, kept apart from its range), or −1
   double rho = 0.0;         // the slacks' weight
   int n = 0, me = 0, p = 0, iq = 0;
   double r_norm = 1.0;
@@ -75,11 +76,7 @@ struct DualActiveSet {
     append_slack();
     for (const int col : {k, sibling(k)}) {
       if (col < 0) continue;
-      const int begin = length(col) > 0 ? first(col) : v;
-      for (int i = length(col) > 0 ? first(col) + length(col) : v; i < v; ++i) C(i, col) = 0.0;
-      C(v, col) = 1.0;
-      first(col) = begin;
-      length(col) = v + 1 - begin;
+      slack_var(col) = v;
       needs_slack(col) = 0;
     }
   }
@@ -164,11 +161,11 @@ struct DualActiveSet {
       d.head(n) = bound_sign(k) * J.row(j).head(n).transpose();
       return;
     }
-    const int f = first(k), len = length(k);
+    const int f = first(k), len = length(k), slack = slack_var(k);
     const double* normal = &C(f, k);
     for (int c = 0; c < n; ++c) {
       const double* column = &J(f, c);
-      double v = 0.0;
+      double v = slack >= 0 ? J(slack, c) : 0.0;
       for (int i = 0; i < len; ++i) v += column[i] * normal[i];
       d(c) = v;
     }
@@ -179,7 +176,11 @@ struct DualActiveSet {
   double normal_dot(int k, const V& v) const {
     const int j = bound_variable(k);
     if (j >= 0) return bound_sign(k) * v(j);
-    return C.col(k).segment(first(k), length(k)).dot(v.segment(first(k), length(k)));
+    const int f = first(k), len = length(k), slack = slack_var(k);
+    const double* normal = &C(f, k);
+    double dot = slack >= 0 ? v(slack) : 0.0;
+    for (int i = 0; i < len; ++i) dot += normal[i] * v(f + i);
+    return dot;
   }
 
   // From d = Jᵀ n_p: z = J(:, iq:) d(iq:) (the primal step); r = R⁻¹ d(:iq) (the dual step).
@@ -487,6 +488,7 @@ struct Solver::Impl {
     core.bound_sign(k) = sign;
     core.twin(k) = -1;
     core.needs_slack(k) = 0;
+    core.slack_var(k) = -1;
     core.sibling(k) = -1;
     add_column(k, id, c0, 1.0, 1.0);
   }
@@ -537,25 +539,34 @@ struct Solver::Impl {
     const int n = sizes.variables;
     DualActiveSet& c = core;
     // The row's nonzero range [begin, end) (empty for a zero row).
+    // A row of the column-major A, read through its stride (Eigen's row expressions cost more
+    // in index arithmetic than in the sums here).
+    const double* a = pb.A.data() + i;
+    const Eigen::Index stride = pb.A.outerStride();
     int begin = 0, end = 0;
+    double squared_norm = 0.0;
     for (int j = 0; j < n; ++j) {
-      if (pb.A(i, j) == 0.0) continue;
+      const double v = a[j * stride];
+      if (v == 0.0) continue;
+      squared_norm += v * v;
       if (end == 0) begin = j;
       end = j + 1;
     }
-    const double row_norm = pb.A.row(i).norm();
+    const double row_norm = std::sqrt(squared_norm);
     const int first_column = k;
     for (int side = 0; side < 2; ++side) {
       const double bound = side == 0 ? pb.lower(i) : pb.upper(i);
       if (!std::isfinite(bound)) continue;
       const double sign = side == 0 ? 1.0 : -1.0;
-      if (end > begin) c.C.col(k).segment(begin, end - begin) = sign * pb.A.row(i).segment(begin, end - begin).transpose();
+      double* column = &c.C(0, k);
+      for (int j = begin; j < end; ++j) column[j] = sign * a[j * stride];
       c.bound_variable(k) = -1;
       c.first(k) = end > begin ? begin : 0;
       c.length(k) = end - begin;
       // The upper side's normal is the lower side's negated, but for a slack's +1.
       c.twin(k) = side == 1 && !elastic && std::isfinite(pb.lower(i)) ? k - 1 : -1;
       c.needs_slack(k) = elastic;
+      c.slack_var(k) = -1;
       c.sibling(k) = -1;
       if (k > first_column) {
         c.sibling(k) = k - 1;
@@ -588,13 +599,20 @@ struct Solver::Impl {
     return k > before;
   }
 
+  static bool finite_row(const MatrixXd& A, int i) {
+    const double* a = A.data() + i;
+    double zero = 0.0;  // stays 0 unless an entry is infinite or NaN
+    for (Eigen::Index j = 0; j < A.cols(); ++j) zero += a[j * A.outerStride()] * 0.0;
+    return zero == 0.0;
+  }
+
   static bool has_side(const Problem& pb, int i) { return pb.lower(i) > -kInf || pb.upper(i) < kInf; }
 
   bool valid(const Problem& pb) const {
     if (!pb.H.allFinite() || !pb.g.allFinite() || !pb.A_eq.allFinite() || !pb.b_eq.allFinite()) return false;
     for (int i = 0; i < sizes.rows; ++i) {
       if (std::isnan(pb.lower(i)) || std::isnan(pb.upper(i)) || pb.lower(i) == kInf || pb.upper(i) == -kInf) return false;
-      if (has_side(pb, i) && !pb.A.row(i).allFinite()) return false;  // a row without sides is not read
+      if (has_side(pb, i) && !finite_row(pb.A, i)) return false;  // a row without sides is not read
     }
     for (int j = 0; j < sizes.variables; ++j) {
       if (std::isnan(pb.x_lower(j)) || std::isnan(pb.x_upper(j)) || pb.x_lower(j) > pb.x_upper(j)) return false;
