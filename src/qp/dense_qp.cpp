@@ -283,32 +283,29 @@ struct DualActiveSet {
 
   double slack(int k) const { return c0(k) + normal_dot(k, x); }
 
-  // Only of the candidates most_violated() reads: the active and excluded ones are not needed.
-  // A two-sided row's upper side (twin(k) = k − 1) reuses its lower side's product.
-  void slacks() {
+  // The violated constraint to add: the most violated (per unit normal) of those active in the
+  // previous solve, else the most violated of all; −1 if none. One pass that also sets the
+  // candidates' slacks s (the active and excluded ones are not needed); a two-sided row's upper
+  // side (twin(k) = k − 1) reuses its lower side's product.
+  int most_violated() {
+    int best = -1, best_preferred = -1;
+    double worst = 0.0, worst_preferred = 0.0;
     int last = -2;
     double last_dot = 0.0;
     for (int k = 0; k < p; ++k) {
       if (!inactive(k) || excluded(k)) continue;
+      double dot;
       if (twin(k) >= 0 && twin(k) == last) {
-        s(k) = c0(k) - last_dot;
-        continue;
+        dot = -last_dot;
+      } else {
+        dot = normal_dot(k, x);
+        last = k;
+        last_dot = dot;
       }
-      const double dot = normal_dot(k, x);
-      s(k) = c0(k) + dot;
-      last = k;
-      last_dot = dot;
-    }
-  }
-
-  // The violated constraint to add: the most violated (per unit normal) of those active in the
-  // previous solve, else the most violated of all; −1 if none.
-  int most_violated() const {
-    int best = -1, best_preferred = -1;
-    double worst = 0.0, worst_preferred = 0.0;
-    for (int k = 0; k < p; ++k) {
-      if (!inactive(k) || excluded(k) || s(k) >= -tolerance(k)) continue;
-      const double v = s(k) * inverse_norm(k);
+      const double sk = c0(k) + dot;
+      s(k) = sk;
+      if (sk >= -tolerance(k)) continue;
+      const double v = sk * inverse_norm(k);
       if (v < worst) {
         worst = v;
         best = k;
@@ -334,7 +331,6 @@ struct DualActiveSet {
     // solution, and H need not be factorised (the controller's cycles with no limit active).
     if (me == 0 && g0.head(n).isZero(0.0)) {
       x.head(n).setZero();
-      slacks();
       if (most_violated() < 0) return positive_diagonal() ? Outcome::solved : Outcome::not_positive_definite;
     }
     if (!(given_factor ? use_factor() : factor())) return Outcome::not_positive_definite;
@@ -364,7 +360,6 @@ struct DualActiveSet {
   // u ≥ 0) until no column is violated: after solve(), or after columns were appended.
   Outcome iterate(int max_iterations, int& iterations) {
     for (;;) {
-      slacks();
       const int ip = most_violated();
       if (ip < 0) return Outcome::solved;
       if (++iterations > max_iterations) return Outcome::iteration_limit;
