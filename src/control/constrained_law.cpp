@@ -346,7 +346,7 @@ void constrain_torques(const ConstraintConfig& c, double rate_hz, const VectorX&
   }
 
   // The pairs the free acceleration keeps clear are no rows; a solution that brings one into
-  // its barrier gets its row and is solved again (warm-started), until none is violated: then it
+  // its barrier gets its row and the solver goes on from its solution, until none is violated: then it
   // is the solution with every pair a row (least violation too: an absent row that holds adds
   // no slack). Each round adds a row, so the rounds are bounded.
   int iterations = 0;
