@@ -346,7 +346,7 @@ void constrain_torques(const ConstraintConfig& c, double rate_hz, const VectorX&
   }
 
   // The pairs the free acceleration keeps clear are no rows; a solution that brings one into
-  // its barrier gets its row and is solved again (warm-started), until none is violated: then it
+  // its barrier gets its row and the solver goes on from its solution, until none is violated: then it
   // is the solution with every pair a row (least violation too: an absent row that holds adds
   // no slack). Each round adds a row, so the rounds are bounded.
   int iterations = 0;
@@ -358,11 +358,9 @@ void constrain_torques(const ConstraintConfig& c, double rate_hz, const VectorX&
   while (lazy_pairs &&
          (solved_result->status == qp::Status::optimal || solved_result->status == qp::Status::least_violation) &&
          arm_distance_add_violated(c.geometry, solved_result->x, data.inverse_inertia, n, p, data.arm_distance) > 0) {
-    // Rows added to infeasible rows are infeasible: straight to the least-violation problem.
-    if (solved_result->status == qp::Status::least_violation)
-      solved_result = &data.solver.solve_least_violation(p, data.has_objective_factor ? &data.objective_factor : nullptr);
-    else
-      solved_result = &solve();
+    // The solver goes on from the last solution with the new rows (rows added to infeasible
+    // rows are infeasible: it stays in the least-violation problem).
+    solved_result = &data.solver.solve_with_added_rows(p, data.has_objective_factor ? &data.objective_factor : nullptr);
     iterations += solved_result->iterations;
   }
   const qp::Result& r = *solved_result;
