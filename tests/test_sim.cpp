@@ -85,6 +85,26 @@ TEST(Scenario, UnknownKeysAreErrors) {
   }
 }
 
+// A yield moves A's absolute target: a configuration that sets it without the absolute task is
+// refused when the scenario loads (for the simulator and the robot alike), not ignored.
+TEST(Scenario, AYieldWithoutTheAbsoluteTaskIsAnError) {
+  std::ifstream in(source_path("scenarios/chain_cleaning.yaml"));
+  std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  const std::string on = "    absolute_task: true   # the reference arm holds its pose (null space)\n";
+  ASSERT_NE(text.find(on), std::string::npos);
+  text.replace(text.find(on), on.size(), "    absolute_task: false\n");
+  const std::string setup = "setup: ../models/";
+  text.replace(text.find(setup), setup.size(), "setup: " + source_path("models") + "/");
+  const std::string bad = ::testing::TempDir() + "yield_without_pose.yaml";
+  std::ofstream(bad) << text;
+  try {
+    experiment::load_scenario(bad);
+    FAIL() << "no error";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("'default' sets yield_damping without absolute_task"), std::string::npos) << e.what();
+  }
+}
+
 // chain_cleaning's 125 Hz default models half the rotors of its setup, and at least half the
 // nominal ones whatever a model setup says: a model setup with rotors × 0.25 (an identified
 // plant at the range's low end) is raised to the floor, one with rotors × 4 keeps its half.

@@ -462,6 +462,17 @@ void check_tool(const Reader& r, Scenario& s) {
 }
 
 // plant.drive (or a run's drive) needs both arms' drive trains in the setup.
+// The yield moves A's absolute target, which only the absolute task follows (in the simulator and
+// on the robot alike): without it the key would be ignored.
+void check_yields(const Reader& r, const Scenario& s) {
+  for (const auto& [name, conf] : s.configurations) {
+    if (conf.yield_damping > 0.0 && !conf.config.absolute_task && !s.reference_task.enabled) {
+      r.fail("configurations." + name + ".yield_damping",
+             "configuration '" + name + "' sets yield_damping without absolute_task: A's pose has no target to give way with");
+    }
+  }
+}
+
 void check_drive(const Reader& r, const Scenario& s) {
   std::string key = s.plant.drive ? "plant.drive" : "";
   for (std::size_t i = 0; key.empty() && i < s.runs.size(); ++i) {
@@ -594,6 +605,7 @@ Scenario load_scenario(const std::string& path) {
     const std::string name = Reader::one_line(kv.first);
     s.configurations[name] = read_configuration(r, kv.second, "configurations." + name, name, dof);
   }
+  check_yields(r, s);
   read_vision_task(r, root, dof, s);
   s.disturbances["none"] = DisturbanceSpec{};
   s.disturbances["none"].name = "none";

@@ -75,11 +75,6 @@ HybridControllerConfig robot_controller_config(const RobotConfig& c, const exper
                 "' sets delay_compensation_cycles, which reldyn robot does not support (its controller steps once per "
                 "arm's measurement); set it to 0 for the robot");
   }
-  // The yield moves A's absolute target, which only the absolute task follows.
-  if (s.configurations.at(c.configuration).yield_damping > 0.0 && !config.absolute_task) {
-    throw Error(c.path + ": configuration '" + c.configuration +
-                "' sets yield_damping without absolute_task: A's pose has no target to give way with");
-  }
   return config;
 }
 
