@@ -3,7 +3,9 @@
 // on the MuJoCo plant drawn across the drive-train ranges of issue #27 (seeded; a few short
 // plants here, RELDYN_IDENTIFY_PLANTS=N for a longer grid, printed as a table, RELDYN_IDENTIFY_ONLY=i,j
 // for some of its plants, RELDYN_IDENTIFY_SETUP=stiffness,motor,... with those values the setup's;
-// RELDYN_IDENTIFY_SOFT_FRICTION=1 on MuJoCo's default dry friction).
+// RELDYN_IDENTIFY_SOFT_FRICTION=1 on MuJoCo's default dry friction, RELDYN_IDENTIFY_TRACKER_SHARE=F
+// with the excitation tracker's bandwidths × F, RELDYN_IDENTIFY_DETAILS=1 printing each arm's fitted
+// gear stiffness B/(B/K) against the plant's and its torque lags).
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -180,7 +182,11 @@ TEST(Estimator, SeparatesLinkAndMotorSideFrictionWithTheTorqueSensors) {
   VectorX offset(7);
   offset << 0.7, -0.4, 0.0, 1.5, -0.2, 0.1, 0.3;
   add_exact_sensor(rec, *model, e, FvL, FcL, offset, &load);
-  const identify::ArmEstimate est = identify::estimate_arm(*model, rec, identify::EstimatorOptions{});
+  // The exact torques' drive is rigid: with the gear's compliance free the exact fit's A1 took up
+  // 3.2e-5 s² (1.7e-5 is the setup's A1) and its motor-side viscous friction 0.12 for 0.20.
+  identify::EstimatorOptions rigid;
+  rigid.elastic_drive = false;
+  const identify::ArmEstimate est = identify::estimate_arm(*model, rec, rigid);
   ASSERT_TRUE(identify::friction_separated(est));
   const identify::Estimate mv = identify::motor_friction(est.viscous, est.link_viscous, factor);
   const identify::Estimate mc = identify::motor_friction(est.coulomb, est.link_coulomb, factor);
@@ -199,6 +205,63 @@ TEST(Estimator, SeparatesLinkAndMotorSideFrictionWithTheTorqueSensors) {
   identify::ArmRecording wrong = rec;
   wrong.tau_sensor.conservativeResize(100, 7);
   EXPECT_THROW(identify::estimate_arm(*model, wrong, {}), Error);
+}
+
+// The exact torques of an elastic drive train: the rotor leads the link by τ_J / K, so the
+// command holds B (q̈ + τ̈_J / K) beside the link's torque τ_J (which the sensors read); gears
+// 0.3 × the setup's stiffness, no link-side Coulomb friction (its steps would kick the rotor).
+// With the compliance column the fit recovers the rotors, friction and A1–A4's stiffness; without
+// it the rotors and friction are off.
+TEST(Estimator, RecoversAnElasticDriveTrainWithTheTorqueSensors) {
+  KnownDriveTrain k;
+  ArmModel& model = *k.model;
+  const identify::Excitation& e = k.excitation;
+  const long N = 20001;
+  const double h = 1e-4;  // s, for τ̇_J and τ̈_J by central differences of the exact link torque
+  VectorX K(7), Fc(7);
+  K << 4500, 4500, 3000, 3000, 1800, 900, 900;
+  Fc << 0.3, 0.1, 0.2, 0.0, 0.25, 0.1, 0.05;  // the motor side's, seen through the loop
+  const auto link_torque = [&](double t) {
+    VectorX q(7), dq(7), ddq(7);
+    ArmTerms terms(7);
+    e.at(t, q, dq, ddq);
+    model.compute(q, dq, terms);
+    attach_tip_load(k.load, model.gravity(), dq, terms);
+    return VectorX(terms.inertia * ddq + terms.coriolis + terms.gravity + k.Fv.cwiseProduct(dq));
+  };
+  identify::ArmRecording rec;
+  rec.q.resize(N, 7), rec.tau.resize(N, 7), rec.tau_sensor.resize(N, 7);
+  VectorX q(7), dq(7), ddq(7);
+  for (long i = 0; i < N; ++i) {
+    const double t = (i + 0.5) * 1e-3;  // the torque held over [t_k, t_k+1) acts at its middle
+    const VectorX tJ = link_torque(t), before = link_torque(t - h), after = link_torque(t + h);
+    e.at(t, q, dq, ddq);
+    VectorX tau = tJ + k.B.cwiseProduct(ddq + (after - 2.0 * tJ + before).cwiseQuotient(K) / (h * h));
+    for (int j = 0; j < 7; ++j) tau(j) += Fc(j) * (dq(j) > 0 ? 1.0 : -1.0);
+    rec.tau.row(i) = tau.transpose();
+    e.at(i * 1e-3, q, dq, ddq);
+    rec.q.row(i) = q.transpose();
+    rec.tau_sensor.row(i) = link_torque(i * 1e-3).transpose();
+  }
+  const identify::ArmEstimate est = identify::estimate_arm(model, rec, identify::EstimatorOptions{});
+  ASSERT_EQ(est.compliance.value.size(), 7);
+  for (int j = 0; j < 7; ++j) {
+    EXPECT_NEAR(est.armature.value(j), k.B(j), 0.02 * k.B(j)) << "joint " << j + 1;
+    EXPECT_NEAR(est.viscous.value(j), k.Fv(j), 0.03 * k.Fv(j)) << "joint " << j + 1;
+    EXPECT_NEAR(est.coulomb.value(j), Fc(j), std::max(0.03 * Fc(j), 0.01)) << "joint " << j + 1;
+    // The stiffness within 20 % (A1 −16 %: the column's bias of about +3e-5 s², as on a rigid drive).
+    if (j < 4) EXPECT_NEAR(est.armature.value(j) / est.compliance.value(j), K(j), 0.2 * K(j)) << "joint " << j + 1;
+  }
+  identify::EstimatorOptions rigid;
+  rigid.elastic_drive = false;
+  const identify::ArmEstimate off = identify::estimate_arm(model, rec, rigid);
+  EXPECT_EQ(off.compliance.value.size(), 0);
+  double worst = 0.0;  // the rigid fit's largest relative error of a rotor or a viscous friction
+  for (int j = 0; j < 7; ++j) {
+    worst = std::max({worst, std::abs(off.armature.value(j) / k.B(j) - 1), std::abs(off.viscous.value(j) / k.Fv(j) - 1)});
+  }
+  EXPECT_GT(worst, 0.1);
+  std::printf("elastic drive: the rigid fit's largest rotor or viscous error %.1f %%\n", 100 * worst);
 }
 
 // Exact torques of a known drive train and payload on the excitation, sampled at 1 kHz: the
@@ -390,6 +453,18 @@ void check_arm(const char* arm, const ArmSetup& setup, const identify::ArmEstima
     m.check(std::abs(eV) <= 0.15, where + " link viscous " + std::to_string(Fv) + " for " + std::to_string(d.viscous(j)));
     m.check(std::abs(eC) <= std::max(0.1, 0.2 * d.coulomb(j)), where + " link Coulomb " + std::to_string(Fc) + " for " + std::to_string(d.coulomb(j)));
   }
+  if (std::getenv("RELDYN_IDENTIFY_DETAILS") && e.compliance.value.size() == 7) {
+    row += " | K fit/true";
+    for (int j = 0; j < 7; ++j) {
+      std::snprintf(buf, sizeof buf, " %.0f/%.0f", e.armature.value(j) / std::max(e.compliance.value(j), 1e-12), d.joint_stiffness(j));
+      row += buf;
+    }
+    row += " | lag ms";
+    for (int j = 0; j < 7; ++j) {
+      std::snprintf(buf, sizeof buf, " %.2f", 1e3 * e.lag.value(j));
+      row += buf;
+    }
+  }
   const double em = e.mass.value(0) - mass;
   std::snprintf(buf, sizeof buf, " | m %+.3f kg", em);
   row += buf;
@@ -426,6 +501,10 @@ TEST(Identification, MeetsIssue27sTargetsOnDrawnPlants) {
     sim::ExcitationRunOptions o;
     o.excitation.duration_s = duration;
     o.seed = static_cast<unsigned>(p + 1);
+    if (const char* share = std::getenv("RELDYN_IDENTIFY_TRACKER_SHARE")) {  // to see what the tracker's bandwidth does
+      o.tracking_omega *= std::atof(share);
+      o.wrist_omega *= std::atof(share);
+    }
     sim::ExcitationRecord rec;
     try {
       rec = sim::run_two_pass_excitation(s, o);

@@ -39,16 +39,20 @@ VectorX biquad(const VectorX& x, double b0, double b1, double b2, double a1, dou
 // The fit's parameter indices: armature, viscous, Coulomb, lag per joint, then the load's ten.
 // The torque sensors' fit has no rotor (the sensor sits between the gear and the link): its
 // first column is the sensor's offset instead; its lag is the sensor's filter.
+// The command's fit with the torque sensors has the gear's compliance too (B/K per joint, the
+// rotor's lead θ − q = τ_J / K).
 struct Columns {
   int n = 0;
   bool drive = true;
+  bool elastic = false;
   int armature(int i) const { return i; }
   int offset(int i) const { return i; }
   int viscous(int i) const { return n + i; }
   int coulomb(int i) const { return 2 * n + i; }
   int lag(int i) const { return 3 * n + i; }
-  int load(int k) const { return 4 * n + k; }
-  int count(bool payload) const { return 4 * n + (payload ? kLoadParameters : 0); }
+  int compliance(int i) const { return 4 * n + i; }
+  int load(int k) const { return (elastic ? 5 : 4) * n + k; }
+  int count(bool payload) const { return (elastic ? 5 : 4) * n + (payload ? kLoadParameters : 0); }
 };
 
 // min ½ xᵀ N x − bᵀ x subject to x_j ≥ lower_j (lower_j = −∞: free), by a primal active set
@@ -303,7 +307,10 @@ ArmEstimate fit_arm(ArmModel& model, const ArmRecording& rec, const EstimatorOpt
     }
   }
 
-  const Columns col{n, !link_side};
+  // The rotor moves as θ = q + τ_J / K: B θ̈ = B q̈ + (B/K) τ̈_J, from the sensors' torque.
+  const bool elastic = !link_side && o.elastic_drive && rec.tau_sensor.size() != 0;
+  const MatrixX sf = elastic ? filtfilt_lowpass(rec.tau_sensor, rec.period_s, o.cutoff_hz) : MatrixX();
+  const Columns col{n, !link_side, elastic};
   const int p = col.count(o.payload);
   std::vector<Eigen::Index> samples;
   for (Eigen::Index k = std::max<Eigen::Index>(trim, 1); k < N - std::max<Eigen::Index>(trim, 1); k += o.decimation) samples.push_back(k);
@@ -315,7 +322,8 @@ ArmEstimate fit_arm(ArmModel& model, const ArmRecording& rec, const EstimatorOpt
   ArmTerms terms(n);
   MatrixX Y(n, kLoadParameters);
   VectorX dq(n), ddq(n);
-  MatrixX dtau_rows(S, n), jerk_rows(S, n);  // τ̇_d and q⃛ per fitted sample, for the lag's column
+  // τ̇_d, q⃛ and the sensors' τ⃛_J per fitted sample, for the lag's column
+  MatrixX dtau_rows(S, n), jerk_rows(S, n), sensor_jerk_rows = MatrixX::Zero(S, n);
   ArmEstimate out;
   out.time.resize(S);
   out.measured.resize(S, n);
@@ -329,6 +337,7 @@ ArmEstimate fit_arm(ArmModel& model, const ArmRecording& rec, const EstimatorOpt
     dtau_rows.row(s) = dtau.transpose();
     const Eigen::Index k2 = std::min(k + 2, N - 1), k_2 = std::max<Eigen::Index>(k - 2, 0);
     jerk_rows.row(s) = (qf.row(k2) - 2.0 * qf.row(k + 1) + 2.0 * qf.row(k - 1) - qf.row(k_2)) / (2.0 * T * T * T);
+    if (elastic) sensor_jerk_rows.row(s) = (sf.row(k2) - 2.0 * sf.row(k + 1) + 2.0 * sf.row(k - 1) - sf.row(k_2)) / (2.0 * T * T * T);
     const VectorX lhs = tf.row(k).transpose() - (terms.inertia * ddq + terms.coriolis + terms.gravity);
     if (o.payload) tip_load_regressor(terms, dq, ddq, model.gravity(), Y);
     out.time(s) = k * T;
@@ -339,6 +348,7 @@ ArmEstimate fit_arm(ArmModel& model, const ArmRecording& rec, const EstimatorOpt
       A(r, col.drive ? col.armature(i) : col.offset(i)) = col.drive ? ddq(i) : 1.0;
       A(r, col.viscous(i)) = dq(i);
       A(r, col.coulomb(i)) = sign(k, i);
+      if (elastic) A(r, col.compliance(i)) = (sf(k + 1, i) - 2.0 * sf(k, i) + sf(k - 1, i)) / (T * T);
       if (o.payload) A.row(r).segment(col.load(0), kLoadParameters) = Y.row(i);
       y(r) = lhs(i);
       used[static_cast<std::size_t>(r)] = std::abs(dq(i)) >= o.min_velocity && !near_slow(k, i);
@@ -373,6 +383,7 @@ ArmEstimate fit_arm(ArmModel& model, const ArmRecording& rec, const EstimatorOpt
   for (int i = 0; i < n; ++i) {
     if (col.drive) lower(col.armature(i)) = std::max(o.min_armature, o.armature_floor.size() == n ? o.armature_floor(i) : 0.0);
     lower(col.viscous(i)) = lower(col.coulomb(i)) = 0.0;
+    if (elastic) lower(col.compliance(i)) = 0.0;
   }
   if (o.payload) lower(col.load(0)) = 0.0;
   VectorX sigma = VectorX::Ones(n), x = VectorX::Zero(p);
@@ -381,7 +392,8 @@ ArmEstimate fit_arm(ArmModel& model, const ArmRecording& rec, const EstimatorOpt
     for (int pass = 0; pass < 3; ++pass) {
       for (Eigen::Index r = 0; r < S * n; ++r) {
         const int i = joint_of[r];
-        A(r, col.lag(i)) = dtau_rows(r / n, i) - (col.drive ? x(col.armature(i)) * jerk_rows(r / n, i) : 0.0);
+        A(r, col.lag(i)) = dtau_rows(r / n, i) - (col.drive ? x(col.armature(i)) * jerk_rows(r / n, i) : 0.0) -
+                           (elastic ? x(col.compliance(i)) * sensor_jerk_rows(r / n, i) : 0.0);
       }
       MatrixX normal = MatrixX::Zero(p, p);
       VectorX rhs = VectorX::Zero(p);
@@ -446,6 +458,7 @@ ArmEstimate fit_arm(ArmModel& model, const ArmRecording& rec, const EstimatorOpt
   }
   out.viscous = slice(x, cov, col.viscous(0), n);
   out.coulomb = slice(x, cov, col.coulomb(0), n);
+  if (elastic) out.compliance = slice(x, cov, col.compliance(0), n);
   out.residual_rms.resize(n);
   out.torque_rms.resize(n);
   for (int i = 0; i < n; ++i) {

@@ -10,7 +10,9 @@
 /// drive's torque lag (the joint torque follows the desired one as τ_J + T τ̇_J ≈ τ_d − B q̈: the
 /// torque loop's damping D_T / (1 + K_T), a sensor filter; it acts on the whole torque, gravity
 /// included, and would otherwise read as a viscous friction of −T ∂g/∂q; a joint whose lag the
-/// data cannot tell from its rotor takes the arm's median lag: lag_tie_correlation), and
+/// data cannot tell from its rotor takes the arm's median lag: lag_tie_correlation),
+/// (with the torque sensors recorded, + C_i τ̈_J,i: the rotor on an elastic gear, C = B/K;
+/// EstimatorOptions::elastic_drive), and
 /// φ_L = [m, m c, I_O] the tip load's ten inertial parameters (mass, first moment, inertia about
 /// the tip origin, tip frame) with Y_L its Newton–Euler regressor mapped through the tip
 /// Jacobian. q̇ and q̈ come from zero-phase low-pass filtered positions by central differences;
@@ -64,6 +66,12 @@ struct EstimatorOptions {
   /// drive): on issue #27's grid A7's lag (no gravity torque to separate it) correlated at
   /// 0.93–0.999 and came out at −5 to +11 ms for 2.8, its rotor −22 % to +42 %; 1: never tied.
   double lag_tie_correlation = 0.9;
+  /// With the torque sensors recorded, the command's fit has a column τ̈_J per joint (its
+  /// coefficient B/K: the rotor leads the link by τ_J / K on an elastic gear, B θ̈ = B q̈ +
+  /// (B/K) τ̈_J). Without it, a soft gear with a heavy rotor (A2 on issue #27's grid, plant 15:
+  /// 4 × nominal rotor, 0.34 × stiffness) read the missing torque as viscous and Coulomb friction
+  /// (−37 % and +0.55 N·m). False: the rigid rotor.
+  bool elastic_drive = true;
 };
 
 /// Throws reldyn::Error naming an option that is out of range.
@@ -85,6 +93,9 @@ struct ArmEstimate {
   /// viscous friction of −T_J ∂g/∂q) and offset in place of the rotor.
   /// viscous − link_viscous is the motor side seen through the torque loop, f_m / (1 + K_T).
   Estimate link_viscous, link_coulomb;
+  /// s², per joint: the apparent rotor over the gear's stiffness, B/((1 + K_T) K) (empty without
+  /// the torque sensors or with EstimatorOptions::elastic_drive off).
+  Estimate compliance;
   Estimate mass;      ///< kg, one entry
   Estimate com;       ///< m, tip frame (from m c / m; its error to first order)
   Estimate inertia_origin;  ///< [Ixx, Ixy, Ixz, Iyy, Iyz, Izz] about the tip origin, kg·m²
