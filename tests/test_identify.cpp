@@ -23,6 +23,7 @@
 #include "reldyn/identify/estimator.hpp"
 #include "reldyn/identify/excitation.hpp"
 #include "reldyn/identify/identification_files.hpp"
+#include "reldyn/identify/two_pass.hpp"
 #include "reldyn/sim/excitation_run.hpp"
 #include "test_support.hpp"
 
@@ -328,6 +329,90 @@ TEST(Estimator, KeepsRotorsFrictionAndMassPhysical) {
   identify::EstimatorOptions bad;
   bad.min_armature = 0.0;
   EXPECT_THROW(identify::estimate_arm(*model, rec, bad), Error);
+}
+
+// A joint its dry friction holds still (A7 here, under a holding torque of up to 1.5 N·m) fails
+// the fit by default; with hold_unmoved_joints (the two-pass excitation's last resort) it is held
+// — rotor at its bound, Coulomb friction the largest torque that held it — and the others are
+// fitted as if it were not there.
+identify::ArmRecording a7_held_still(KnownDriveTrain& k) {
+  ArmModel& model = *k.model;
+  const long N = 20001;
+  identify::ArmRecording rec;
+  rec.q.resize(N, 7);
+  rec.tau.resize(N, 7);
+  VectorX q(7), dq(7), ddq(7);
+  ArmTerms t(7);
+  const double still = identify::excitation_centre(model.info().limits)(6);
+  for (long i = 0; i < N; ++i) {
+    k.excitation.at(i * 1e-3, q, dq, ddq);
+    q(6) = still;
+    rec.q.row(i) = q.transpose();
+    const double at = (i + 0.5) * 1e-3;  // the torque held over [t_k, t_k+1) acts at its middle
+    k.excitation.at(at, q, dq, ddq);
+    q(6) = still, dq(6) = 0.0, ddq(6) = 0.0;
+    model.compute(q, dq, t);
+    VectorX tau = t.inertia * ddq + t.coriolis + t.gravity + k.B.cwiseProduct(ddq) + k.Fv.cwiseProduct(dq);
+    for (int j = 0; j < 6; ++j) tau(j) += k.Fc(j) * (dq(j) > 0 ? 1.0 : -1.0);
+    tau(6) += 1.5 * std::sin(2.0 * M_PI * 0.3 * at);  // what the dry friction held
+    rec.tau.row(i) = tau.transpose();
+  }
+  return rec;
+}
+
+TEST(Estimator, HoldsAJointItsDryFrictionKeptStill) {
+  KnownDriveTrain k;
+  ArmModel& model = *k.model;
+  const identify::ArmRecording rec = a7_held_still(k);
+  identify::EstimatorOptions fit;
+  fit.payload = false;
+  EXPECT_THROW(identify::estimate_arm(model, rec, fit), Error);
+  fit.hold_unmoved_joints = true;
+  const identify::ArmEstimate est = identify::estimate_arm(model, rec, fit);
+  ASSERT_EQ(est.unmoved, std::vector<int>{6});
+  EXPECT_DOUBLE_EQ(est.armature.value(6), fit.min_armature);
+  EXPECT_NEAR(est.coulomb.value(6), 1.5, 0.05);
+  for (int j = 0; j < 6; ++j) {
+    EXPECT_NEAR(est.armature.value(j), k.B(j), 0.01 * k.B(j)) << "joint " << j + 1;
+    EXPECT_NEAR(est.viscous.value(j), k.Fv(j), 0.03 * k.Fv(j)) << "joint " << j + 1;
+    EXPECT_NEAR(est.coulomb.value(j), k.Fc(j), std::max(0.03 * k.Fc(j), 0.01)) << "joint " << j + 1;
+  }
+}
+
+// The pass sequence's last resort: every share ran away and an arm's first fit failed (A7 held
+// still by dry friction): once more at the full bandwidth, its first fit holding A7 (Coulomb
+// feed-forward at least the 1.5 N·m that held it); that attempt's runaway ends the sequence. A
+// sequence whose first fits succeeded ends at the last share, as before.
+TEST(PassSequence, RetriesAtFullBandwidthHoldingJointsDryFrictionKeptStill) {
+  KnownDriveTrain k;
+  const identify::ArmRecording still = a7_held_still(k);
+  identify::FirstPassOptions first;
+  identify::PassSequence passes(k.setup, identify::ExcitationOptions{}, identify::TrackerBandwidth{}, first, {0.6});
+  passes.completed(still, still, 0.01);  // both first fits fail: the nominal tracker
+  EXPECT_FALSE(passes.current().fitted[0]);
+  passes.failed("ran away", true, 0.3);
+  EXPECT_DOUBLE_EQ(passes.current().attempt_share, 0.6);
+  passes.completed(still, still, 0.01);
+  const std::string line = passes.failed("ran away", true, 0.3);
+  EXPECT_NE(line.find("holding the joints"), std::string::npos) << line;
+  EXPECT_TRUE(passes.current().first);
+  EXPECT_EQ(passes.current().attempt, 2);
+  EXPECT_DOUBLE_EQ(passes.current().attempt_share, 1.0);
+  EXPECT_NEAR(passes.current().omega_share, first.bandwidth_share, 1e-12);
+  passes.completed(still, still, 0.01);
+  ASSERT_TRUE(passes.current().fitted[0]);
+  EXPECT_GE(passes.current().drive[0].coulomb(6), 1.45);
+  EXPECT_DOUBLE_EQ(passes.current().drive[0].viscous(6), k.setup.arm_A.drive.viscous(6));
+  EXPECT_THROW(passes.failed("ran away", true, 0.3), identify::ExcitationRanAway);
+
+  const identify::ArmRecording moving = exact_recording(*k.model, k.excitation, 20001, k.B, k.Fv, k.Fc, nullptr);
+  identify::PassSequence fitted(k.setup, identify::ExcitationOptions{}, identify::TrackerBandwidth{}, first, {0.6});
+  for (int attempt = 0; attempt < 2; ++attempt) {
+    fitted.completed(moving, moving, 0.01);
+    ASSERT_TRUE(fitted.current().fitted[0]);
+    if (attempt == 0) fitted.failed("ran away", true, 0.3);
+  }
+  EXPECT_THROW(fitted.failed("ran away", true, 0.3), identify::ExcitationRanAway);
 }
 
 // A plant's drive train per joint, for both arms, and A's payload (the chain in its gripper).

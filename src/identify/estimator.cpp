@@ -145,6 +145,7 @@ bool tie_lags(const Columns& col, const VectorX& x, const MatrixX& correlation, 
   std::vector<int> tied;
   std::vector<double> resolved;
   for (int i = 0; i < col.n; ++i) {
+    if (std::isfinite(fixed(col.lag(i)))) continue;  // held already (a joint that did not move)
     if (std::abs(correlation(col.armature(i), col.lag(i))) > limit) {
       tied.push_back(i);
     } else {
@@ -162,6 +163,23 @@ bool tie_lags(const Columns& col, const VectorX& x, const MatrixX& correlation, 
   spread = m > 1 ? std::sqrt(ss / static_cast<double>(m - 1)) : 0.0;
   for (int i : tied) fixed(col.lag(i)) = median;
   return true;
+}
+
+// A joint that moved too little to be fitted (hold_unmoved_joints): its rotor at its bound (the
+// sensors' fit: its offset at 0), no viscous friction, lag or compliance, and as Coulomb friction
+// the largest torque that held it while it was slower than min_velocity (a lower bound of its dry
+// friction: the tracker's feed-forward).
+void hold_unmoved_joint(const Columns& col, int i, const VectorX& lower, const VectorX& y, const MatrixX& A,
+                        const std::vector<int>& joint_of, double min_velocity, VectorX& fixed) {
+  double held = 0.0;
+  for (Eigen::Index r = 0; r < y.size(); ++r) {
+    if (joint_of[static_cast<std::size_t>(r)] == i && std::abs(A(r, col.viscous(i))) < min_velocity) held = std::max(held, std::abs(y(r)));
+  }
+  fixed(col.armature(i)) = col.drive ? lower(col.armature(i)) : 0.0;
+  fixed(col.viscous(i)) = 0.0;
+  fixed(col.coulomb(i)) = held;
+  fixed(col.lag(i)) = 0.0;
+  if (col.elastic) fixed(col.compliance(i)) = 0.0;
 }
 
 }  // namespace
@@ -364,12 +382,6 @@ ArmEstimate fit_arm(ArmModel& model, const ArmRecording& rec, const EstimatorOpt
   }
   std::fill(per_joint.begin(), per_joint.end(), 0);
   for (Eigen::Index r = 0; r < S * n; ++r) per_joint[static_cast<std::size_t>(joint_of[r])] += used[r];
-  for (int i = 0; i < n; ++i) {
-    if (per_joint[static_cast<std::size_t>(i)] < 3 * p) {
- throw Error("identification: joint " + std::to_string(i + 1) + " moved faster than " + std::to_string(o.min_velocity) +
-                  " rad/s in only " + std::to_string(per_joint[static_cast<std::size_t>(i)]) + " samples: a longer or larger excitation is needed");
-    }
-  }
   // Three passes: equal weights, then each joint's rows divided by its residual spread. The lag
   // acts on the joint torque τ_J = τ_d − B q̈ − T τ̇_J, so its column is τ̇_J ≈ τ̇_d − B q⃛ with the
   // previous pass's B (τ̇_d alone would read T B q⃛ ≈ −T B ω² q̇ as viscous friction).
@@ -386,9 +398,19 @@ ArmEstimate fit_arm(ArmModel& model, const ArmRecording& rec, const EstimatorOpt
     if (elastic) lower(col.compliance(i)) = 0.0;
   }
   if (o.payload) lower(col.load(0)) = 0.0;
+  VectorX fixed = VectorX::Constant(p, std::numeric_limits<double>::quiet_NaN());
+  for (int i = 0; i < n; ++i) {
+    if (per_joint[static_cast<std::size_t>(i)] >= 3 * p) continue;
+    if (!o.hold_unmoved_joints) {
+      throw Error("identification: joint " + std::to_string(i + 1) + " moved faster than " + std::to_string(o.min_velocity) +
+                  " rad/s in only " + std::to_string(per_joint[static_cast<std::size_t>(i)]) + " samples: a longer or larger excitation is needed");
+    }
+    hold_unmoved_joint(col, i, lower, y, A, joint_of, o.min_velocity, fixed);
+    out.unmoved.push_back(i);
+  }
   VectorX sigma = VectorX::Ones(n), x = VectorX::Zero(p);
   MatrixX cov(p, p), correlation(p, p);
-  const auto passes = [&](const VectorX& fixed) {
+  const auto passes = [&](const VectorX& held) {
     for (int pass = 0; pass < 3; ++pass) {
       for (Eigen::Index r = 0; r < S * n; ++r) {
         const int i = joint_of[r];
@@ -404,7 +426,7 @@ ArmEstimate fit_arm(ArmModel& model, const ArmRecording& rec, const EstimatorOpt
         rhs += w * y(r) * A.row(r).transpose();
       }
       normal = normal.selfadjointView<Eigen::Lower>();
-      hold_fixed(fixed, normal, rhs);
+      hold_fixed(held, normal, rhs);
       const VectorX scale = normal.diagonal().cwiseMax(1e-300).cwiseSqrt().cwiseInverse();
       const MatrixX scaled = scale.asDiagonal() * normal * scale.asDiagonal();
       const Eigen::SelfAdjointEigenSolver<MatrixX> eig(scaled, Eigen::EigenvaluesOnly);
@@ -416,7 +438,7 @@ ArmEstimate fit_arm(ArmModel& model, const ArmRecording& rec, const EstimatorOpt
       correlation = ldlt.solve(MatrixX::Identity(p, p));
       cov = scale.asDiagonal() * correlation * scale.asDiagonal();
       for (Eigen::Index j = 0; j < p; ++j) {
-        if (std::isfinite(fixed(j))) cov.row(j).setZero(), cov.col(j).setZero();
+        if (std::isfinite(held(j))) cov.row(j).setZero(), cov.col(j).setZero();
       }
       const VectorX d = correlation.diagonal().cwiseMax(1e-300).cwiseSqrt().cwiseInverse();
       correlation = d.asDiagonal() * correlation * d.asDiagonal();
@@ -426,10 +448,9 @@ ArmEstimate fit_arm(ArmModel& model, const ArmRecording& rec, const EstimatorOpt
         const double e = y(r) - A.row(r).dot(x);
         ss(joint_of[r]) += e * e;
       }
-      for (int i = 0; i < n; ++i) sigma(i) = std::max(std::sqrt(ss(i) / per_joint[static_cast<std::size_t>(i)]), 1e-12);
+      for (int i = 0; i < n; ++i) sigma(i) = std::max(std::sqrt(ss(i) / std::max(per_joint[static_cast<std::size_t>(i)], 1)), 1e-12);
     }
   };
-  VectorX fixed = VectorX::Constant(p, std::numeric_limits<double>::quiet_NaN());
   passes(fixed);
   // A lag the data cannot tell from its joint's rotor (A7: no gravity torque, a light rotor) is
   // the arm's: every drive has the same torque loop, and a lag off by δT reads as a rotor off by
@@ -462,8 +483,8 @@ ArmEstimate fit_arm(ArmModel& model, const ArmRecording& rec, const EstimatorOpt
   out.residual_rms.resize(n);
   out.torque_rms.resize(n);
   for (int i = 0; i < n; ++i) {
-    out.residual_rms(i) = std::sqrt(ss(i) / per_joint[static_cast<std::size_t>(i)]);
-    out.torque_rms(i) = std::sqrt(lhs_ss(i) / per_joint[static_cast<std::size_t>(i)]);
+    out.residual_rms(i) = std::sqrt(ss(i) / std::max(per_joint[static_cast<std::size_t>(i)], 1));
+    out.torque_rms(i) = std::sqrt(lhs_ss(i) / std::max(per_joint[static_cast<std::size_t>(i)], 1));
   }
   out.predicted = MatrixX(S, n);
   for (Eigen::Index r = 0; r < S * n; ++r) out.predicted(r / n, r % n) = A.row(r).dot(x);

@@ -24,8 +24,9 @@ std::string share_text(double share) { return fmt("%.2g", share); }
 // Without the payload's columns a 0.5 kg chain in A's gripper read as A2's rotor 6 × the truth and
 // A4's viscous friction 14 × (the plant of tests/robot/test_emulated_identify.py at 125 Hz), and
 // the full pass tracked with that reached 134 % of the velocity limits (through FRI: a safety stop).
-EstimatorOptions first_fit_options(const FirstPassOptions& first, double period_s) {
+EstimatorOptions first_fit_options(const FirstPassOptions& first, double period_s, bool hold_unmoved) {
   EstimatorOptions fit;
+  fit.hold_unmoved_joints = hold_unmoved;
   fit.min_velocity = first.min_velocity;
   fit.payload = true;
   fit.decimation = std::max(1, static_cast<int>(std::lround(0.005 / period_s)));
@@ -62,6 +63,12 @@ DriveTrain first_fit_drive(const ArmSetup& nominal_arm, const ArmEstimate& e) {
   d.armature = d.armature.cwiseMax(armature_factor(nominal_arm) * e.armature.value);
   d.viscous = e.viscous.value;
   d.coulomb = e.coulomb.value;
+  // A joint its dry friction held still keeps the setup's viscous friction, and as Coulomb
+  // friction at least the torque that held it.
+  for (int i : e.unmoved) {
+    d.viscous(i) = nominal_arm.drive.viscous(i);
+    d.coulomb(i) = std::max(nominal_arm.drive.coulomb(i), e.coulomb.value(i));
+  }
   return d;
 }
 
@@ -85,7 +92,10 @@ PassSequence::PassSequence(const DualArmSetup& nominal, const ExcitationOptions&
 void PassSequence::plan(int attempt, bool first, const std::array<std::optional<DriveTrain>, 2>& fitted) {
   plan_.attempt = attempt;
   plan_.first = first;
-  plan_.attempt_share = attempt == 0 ? 1.0 : retry_shares_[static_cast<std::size_t>(attempt - 1)];
+  // The last resort (hold_unmoved_) runs at the full bandwidth: the joints it is for are held by friction.
+  const bool retry = attempt > 0 && !hold_unmoved_;
+  plan_.attempt_share = retry ? retry_shares_[static_cast<std::size_t>(attempt - 1)] : 1.0;
+  if (first) first_fit_failed_ = false;
   plan_.omega_share = plan_.attempt_share * (first ? first_.bandwidth_share : 1.0);
   plan_.excitation = first ? first_pass_excitation(full_, first_) : full_;
   for (std::size_t a = 0; a < 2; ++a) {
@@ -122,9 +132,10 @@ void PassSequence::completed(const ArmRecording& A, const ArmRecording& B, doubl
   for (auto [arm, recording, drive] : {std::tuple{&nominal_.arm_A, &A, &fitted[0]}, std::tuple{&nominal_.arm_B, &B, &fitted[1]}}) {
     const auto model = make_arm_model(nominal_, *arm, ArmBackend::fast);
     try {
-      *drive = first_fit_drive(*arm, estimate_arm(*model, *recording, first_fit_options(first_, recording->period_s)));
+      *drive = first_fit_drive(*arm, estimate_arm(*model, *recording, first_fit_options(first_, recording->period_s, hold_unmoved_)));
     } catch (const Error&) {
       // this arm's tracker keeps the nominal model (a joint held by strong dry friction moved too little)
+      first_fit_failed_ = true;
     }
   }
   plan(plan_.attempt, false, fitted);
@@ -139,8 +150,17 @@ std::string PassSequence::failed(const std::string& what, bool ran_away, double 
   }
   if (!ran_away) throw Error(what);
   const double share = plan_.attempt_share;
-  if (static_cast<std::size_t>(plan_.attempt) == retry_shares_.size()) {
-    throw ExcitationRanAway(what + (share < 1 ? " at " + share_text(share) + " of the tracker's bandwidth" : std::string()));
+  if (static_cast<std::size_t>(plan_.attempt) >= retry_shares_.size()) {
+    // The last resort: every share ran away with an arm tracked by the nominal model because its
+    // first fit failed (plant 6 of docs/identification.md: light wrists that 2 N·m of dry friction
+    // held still in the small pass, then lagged 0.2 rad behind the nominal feed-forward at every
+    // share). Once more at full bandwidth, the first fit holding those joints.
+    if (hold_unmoved_ || !first_fit_failed_ || first_.duration_s <= 0) {
+      throw ExcitationRanAway(what + (share < 1 ? " at " + share_text(share) + " of the tracker's bandwidth" : std::string()));
+    }
+    hold_unmoved_ = true;
+    plan(plan_.attempt + 1, true, {});
+    return what + ": again at the full bandwidth, the first fit holding the joints dry friction kept still";
   }
   plan(plan_.attempt + 1, first_.duration_s > 0, {});
   return what + ": again at " + share_text(plan_.attempt_share) + " of the tracker's bandwidth";

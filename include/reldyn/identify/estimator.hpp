@@ -25,6 +25,8 @@
 /// No simulator: the robot side runs it on its own recordings.
 #pragma once
 
+#include <vector>
+
 #include "reldyn/core/arm_model.hpp"
 #include "reldyn/core/types.hpp"
 
@@ -72,6 +74,10 @@ struct EstimatorOptions {
   /// 4 × nominal rotor, 0.34 × stiffness) read the missing torque as viscous and Coulomb friction
   /// (−37 % and +0.55 N·m). False: the rigid rotor.
   bool elastic_drive = true;
+  /// A joint with too few rows is held instead of failing the fit (ArmEstimate::unmoved): the
+  /// two-pass excitation's last resort, where dry friction of 2 N·m held a light wrist still in
+  /// the first, small pass (identify::PassSequence).
+  bool hold_unmoved_joints = false;
 };
 
 /// Throws reldyn::Error naming an option that is out of range.
@@ -102,6 +108,10 @@ struct ArmEstimate {
   VectorX residual_rms;  ///< per joint, N·m, over the fitted rows
   VectorX torque_rms;    ///< per joint, N·m: RMS of the left-hand side (what was to explain)
   int rows = 0;          ///< fitted equations
+  /// Joints (0-based) that moved too little to be fitted (only with hold_unmoved_joints): their
+  /// rotor is at its bound, viscous friction and lag 0, Coulomb friction the largest torque that
+  /// held them (a lower bound of their dry friction); their standard errors mean nothing.
+  std::vector<int> unmoved;
   /// The fitted samples, for plots: time (s), τ_d − link model (measured) and the fit's
   /// prediction, samples x dof.
   VectorX time;

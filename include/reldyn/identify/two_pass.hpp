@@ -75,7 +75,7 @@ DriveTrain first_fit_drive(const ArmSetup& nominal_arm, const ArmEstimate& first
 
 /// One pass as PassSequence plans it.
 struct PassPlan {
-  int attempt = 0;              ///< 0: the first try; i: the retry at the i-th retry share
+  int attempt = 0;              ///< 0: the first try; i: the retry at the i-th retry share; one more: the last resort (full bandwidth, unmoved joints held)
   bool first = false;           ///< the small first pass (else the full one)
   double attempt_share = 1.0;   ///< the attempt's share of the bandwidths (below 1 in a retry)
   double omega_share = 1.0;     ///< the tracker's: attempt_share, × FirstPassOptions::bandwidth_share in a first pass
@@ -112,9 +112,12 @@ class PassSequence {
   /// The current pass was played to its end; a first pass is fitted here (A, B) for the full one's tracker.
   void completed(const ArmRecording& A, const ArmRecording& B, double max_tracking_error_rad);
   /// The current pass stopped with `what`. A first pass gives way to the full one tracked with the
-  /// nominal model; a full pass that ran away is retried at the next share. Returns the line to tell
-  /// (what follows). Throws ExcitationRanAway once the last share ran away, reldyn::Error (`what`)
-  /// for a full pass that failed otherwise.
+  /// nominal model; a full pass that ran away is retried at the next share. After the last share,
+  /// should an arm's first fit of that attempt have failed (a joint dry friction held still), one
+  /// more attempt at the full bandwidth whose first fit holds those joints (EstimatorOptions::
+  /// hold_unmoved_joints: their Coulomb feed-forward at least the torque that held them). Returns the
+  /// line to tell (what follows). Throws ExcitationRanAway once the last attempt ran away,
+  /// reldyn::Error (`what`) for a full pass that failed otherwise.
   std::string failed(const std::string& what, bool ran_away, double max_tracking_error_rad);
   const std::vector<PassRecord>& passes() const { return passes_; }
   /// The options' share of the bandwidths the last attempt ran at (1 without a retry).
@@ -133,6 +136,8 @@ class PassSequence {
   PassPlan plan_;
   std::vector<PassRecord> passes_;
   bool done_ = false;
+  bool first_fit_failed_ = false;  ///< an arm's first fit of the current attempt failed
+  bool hold_unmoved_ = false;      ///< the last resort: the first fit holds the joints that did not move
 };
 
 }  // namespace reldyn::identify
