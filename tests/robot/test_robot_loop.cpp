@@ -564,8 +564,9 @@ TEST(ExcitationPlayer, RecordsByTheSequenceWithoutAllocating) {
 // The passes of `reldyn identify` through the player: the first pass recorded, fitted off the
 // real-time calls; the full pass, whose runaway (the arms held still while the full excitation
 // asks for 0.5 rad) brings both arms back to the centre and is retried at the next share, first
-// pass again; the last share's runaway ends the sequence with the reason. step() and record()
-// allocate nothing all the while.
+// pass again; after the last share, as the held arms' first fits failed, the last resort at full
+// bandwidth (its first fit holding the joints that did not move), whose runaway ends the sequence
+// with the reason. step() and record() allocate nothing all the while.
 TEST(ExcitationPlayer, PlaysBothPassesAndRetriesARunaway) {
   const DualArmSetup setup = load_dual_arm_setup(source_path("models/dual_lwr4.yaml"));
   RobotIdentificationOptions o;
@@ -605,13 +606,13 @@ TEST(ExcitationPlayer, PlaysBothPassesAndRetriesARunaway) {
   EXPECT_FALSE(player.done());
   const std::string failure = player.failure();
   EXPECT_NE(failure.find("ran away"), std::string::npos) << failure;
-  EXPECT_NE(failure.find("at 0.6 of the tracker's bandwidth"), std::string::npos) << failure;
+  EXPECT_EQ(failure.find("of the tracker's bandwidth"), std::string::npos) << failure;  // the last resort's full bandwidth
   const RobotIdentificationRecord r = player.result();
   EXPECT_FALSE(r.complete);
-  ASSERT_EQ(r.passes.size(), 4u);
-  const char* outcomes[] = {"completed", "ran away", "completed", "ran away"};
-  const double shares[] = {0.6, 1.0, 0.36, 0.6};
-  for (std::size_t k = 0; k < 4; ++k) {
+  ASSERT_EQ(r.passes.size(), 6u);
+  const char* outcomes[] = {"completed", "ran away", "completed", "ran away", "completed", "ran away"};
+  const double shares[] = {0.6, 1.0, 0.36, 0.6, 0.6, 1.0};
+  for (std::size_t k = 0; k < 6; ++k) {
     EXPECT_EQ(r.passes[k].outcome, outcomes[k]) << k;
     EXPECT_EQ(r.passes[k].first, k % 2 == 0) << k;
     EXPECT_NEAR(r.passes[k].bandwidth_share, shares[k], 1e-12) << k;
@@ -620,9 +621,15 @@ TEST(ExcitationPlayer, PlaysBothPassesAndRetriesARunaway) {
   EXPECT_NEAR(r.passes[0].duration_s, 1.5, 1e-12);
   EXPECT_NEAR(r.passes[0].amplitude_rad, 0.3 * 0.5, 1e-12);
   EXPECT_GT(r.passes[1].max_tracking_error_rad, identify::kRunawayErrorRad);
-  ASSERT_EQ(lines.size(), 3u);  // first pass recorded, the retry, first pass recorded (the last runaway is the failure)
+  // first pass recorded, the retry, first pass recorded, the last resort, first pass recorded (the
+  // last runaway is the failure)
+  ASSERT_EQ(lines.size(), 5u);
   EXPECT_NE(lines[0].find("first pass recorded"), std::string::npos) << lines[0];
   EXPECT_NE(lines[1].find("again at 0.6 of the tracker's bandwidth"), std::string::npos) << lines[1];
+  EXPECT_NE(lines[3].find("again at the full bandwidth, the first fit holding the joints"), std::string::npos) << lines[3];
+  // Here no joint moved at all: the held fit has no rows either, and the last resort's full pass is
+  // tracked with the nominal model (PassSequence's own test has a held fit).
+  EXPECT_FALSE(r.passes[5].fitted[0] || r.passes[5].fitted[1]);
 }
 
 }  // namespace
