@@ -39,16 +39,20 @@ VectorX biquad(const VectorX& x, double b0, double b1, double b2, double a1, dou
 // The fit's parameter indices: armature, viscous, Coulomb, lag per joint, then the load's ten.
 // The torque sensors' fit has no rotor (the sensor sits between the gear and the link): its
 // first column is the sensor's offset instead; its lag is the sensor's filter.
+// The command's fit with the torque sensors has the gear's compliance too (B/K per joint, the
+// rotor's lead θ − q = τ_J / K).
 struct Columns {
   int n = 0;
   bool drive = true;
+  bool elastic = false;
   int armature(int i) const { return i; }
   int offset(int i) const { return i; }
   int viscous(int i) const { return n + i; }
   int coulomb(int i) const { return 2 * n + i; }
   int lag(int i) const { return 3 * n + i; }
-  int load(int k) const { return 4 * n + k; }
-  int count(bool payload) const { return 4 * n + (payload ? kLoadParameters : 0); }
+  int compliance(int i) const { return 4 * n + i; }
+  int load(int k) const { return (elastic ? 5 : 4) * n + k; }
+  int count(bool payload) const { return (elastic ? 5 : 4) * n + (payload ? kLoadParameters : 0); }
 };
 
 // min ½ xᵀ N x − bᵀ x subject to x_j ≥ lower_j (lower_j = −∞: free), by a primal active set
@@ -141,6 +145,7 @@ bool tie_lags(const Columns& col, const VectorX& x, const MatrixX& correlation, 
   std::vector<int> tied;
   std::vector<double> resolved;
   for (int i = 0; i < col.n; ++i) {
+    if (std::isfinite(fixed(col.lag(i)))) continue;  // held already (a joint that did not move)
     if (std::abs(correlation(col.armature(i), col.lag(i))) > limit) {
       tied.push_back(i);
     } else {
@@ -158,6 +163,23 @@ bool tie_lags(const Columns& col, const VectorX& x, const MatrixX& correlation, 
   spread = m > 1 ? std::sqrt(ss / static_cast<double>(m - 1)) : 0.0;
   for (int i : tied) fixed(col.lag(i)) = median;
   return true;
+}
+
+// A joint that moved too little to be fitted (hold_unmoved_joints): its rotor at its bound (the
+// sensors' fit: its offset at 0), no viscous friction, lag or compliance, and as Coulomb friction
+// the largest torque that held it while it was slower than min_velocity (a lower bound of its dry
+// friction: the tracker's feed-forward).
+void hold_unmoved_joint(const Columns& col, int i, const VectorX& lower, const VectorX& y, const MatrixX& A,
+                        const std::vector<int>& joint_of, double min_velocity, VectorX& fixed) {
+  double held = 0.0;
+  for (Eigen::Index r = 0; r < y.size(); ++r) {
+    if (joint_of[static_cast<std::size_t>(r)] == i && std::abs(A(r, col.viscous(i))) < min_velocity) held = std::max(held, std::abs(y(r)));
+  }
+  fixed(col.armature(i)) = col.drive ? lower(col.armature(i)) : 0.0;
+  fixed(col.viscous(i)) = 0.0;
+  fixed(col.coulomb(i)) = held;
+  fixed(col.lag(i)) = 0.0;
+  if (col.elastic) fixed(col.compliance(i)) = 0.0;
 }
 
 }  // namespace
@@ -303,7 +325,10 @@ ArmEstimate fit_arm(ArmModel& model, const ArmRecording& rec, const EstimatorOpt
     }
   }
 
-  const Columns col{n, !link_side};
+  // The rotor moves as θ = q + τ_J / K: B θ̈ = B q̈ + (B/K) τ̈_J, from the sensors' torque.
+  const bool elastic = !link_side && o.elastic_drive && rec.tau_sensor.size() != 0;
+  const MatrixX sf = elastic ? filtfilt_lowpass(rec.tau_sensor, rec.period_s, o.cutoff_hz) : MatrixX();
+  const Columns col{n, !link_side, elastic};
   const int p = col.count(o.payload);
   std::vector<Eigen::Index> samples;
   for (Eigen::Index k = std::max<Eigen::Index>(trim, 1); k < N - std::max<Eigen::Index>(trim, 1); k += o.decimation) samples.push_back(k);
@@ -315,7 +340,8 @@ ArmEstimate fit_arm(ArmModel& model, const ArmRecording& rec, const EstimatorOpt
   ArmTerms terms(n);
   MatrixX Y(n, kLoadParameters);
   VectorX dq(n), ddq(n);
-  MatrixX dtau_rows(S, n), jerk_rows(S, n);  // τ̇_d and q⃛ per fitted sample, for the lag's column
+  // τ̇_d, q⃛ and the sensors' τ⃛_J per fitted sample, for the lag's column
+  MatrixX dtau_rows(S, n), jerk_rows(S, n), sensor_jerk_rows = MatrixX::Zero(S, n);
   ArmEstimate out;
   out.time.resize(S);
   out.measured.resize(S, n);
@@ -329,6 +355,7 @@ ArmEstimate fit_arm(ArmModel& model, const ArmRecording& rec, const EstimatorOpt
     dtau_rows.row(s) = dtau.transpose();
     const Eigen::Index k2 = std::min(k + 2, N - 1), k_2 = std::max<Eigen::Index>(k - 2, 0);
     jerk_rows.row(s) = (qf.row(k2) - 2.0 * qf.row(k + 1) + 2.0 * qf.row(k - 1) - qf.row(k_2)) / (2.0 * T * T * T);
+    if (elastic) sensor_jerk_rows.row(s) = (sf.row(k2) - 2.0 * sf.row(k + 1) + 2.0 * sf.row(k - 1) - sf.row(k_2)) / (2.0 * T * T * T);
     const VectorX lhs = tf.row(k).transpose() - (terms.inertia * ddq + terms.coriolis + terms.gravity);
     if (o.payload) tip_load_regressor(terms, dq, ddq, model.gravity(), Y);
     out.time(s) = k * T;
@@ -339,6 +366,7 @@ ArmEstimate fit_arm(ArmModel& model, const ArmRecording& rec, const EstimatorOpt
       A(r, col.drive ? col.armature(i) : col.offset(i)) = col.drive ? ddq(i) : 1.0;
       A(r, col.viscous(i)) = dq(i);
       A(r, col.coulomb(i)) = sign(k, i);
+      if (elastic) A(r, col.compliance(i)) = (sf(k + 1, i) - 2.0 * sf(k, i) + sf(k - 1, i)) / (T * T);
       if (o.payload) A.row(r).segment(col.load(0), kLoadParameters) = Y.row(i);
       y(r) = lhs(i);
       used[static_cast<std::size_t>(r)] = std::abs(dq(i)) >= o.min_velocity && !near_slow(k, i);
@@ -354,12 +382,6 @@ ArmEstimate fit_arm(ArmModel& model, const ArmRecording& rec, const EstimatorOpt
   }
   std::fill(per_joint.begin(), per_joint.end(), 0);
   for (Eigen::Index r = 0; r < S * n; ++r) per_joint[static_cast<std::size_t>(joint_of[r])] += used[r];
-  for (int i = 0; i < n; ++i) {
-    if (per_joint[static_cast<std::size_t>(i)] < 3 * p) {
- throw Error("identification: joint " + std::to_string(i + 1) + " moved faster than " + std::to_string(o.min_velocity) +
-                  " rad/s in only " + std::to_string(per_joint[static_cast<std::size_t>(i)]) + " samples: a longer or larger excitation is needed");
-    }
-  }
   // Three passes: equal weights, then each joint's rows divided by its residual spread. The lag
   // acts on the joint torque τ_J = τ_d − B q̈ − T τ̇_J, so its column is τ̇_J ≈ τ̇_d − B q⃛ with the
   // previous pass's B (τ̇_d alone would read T B q⃛ ≈ −T B ω² q̇ as viscous friction).
@@ -373,15 +395,27 @@ ArmEstimate fit_arm(ArmModel& model, const ArmRecording& rec, const EstimatorOpt
   for (int i = 0; i < n; ++i) {
     if (col.drive) lower(col.armature(i)) = std::max(o.min_armature, o.armature_floor.size() == n ? o.armature_floor(i) : 0.0);
     lower(col.viscous(i)) = lower(col.coulomb(i)) = 0.0;
+    if (elastic) lower(col.compliance(i)) = 0.0;
   }
   if (o.payload) lower(col.load(0)) = 0.0;
+  VectorX fixed = VectorX::Constant(p, std::numeric_limits<double>::quiet_NaN());
+  for (int i = 0; i < n; ++i) {
+    if (per_joint[static_cast<std::size_t>(i)] >= 3 * p) continue;
+    if (!o.hold_unmoved_joints) {
+      throw Error("identification: joint " + std::to_string(i + 1) + " moved faster than " + std::to_string(o.min_velocity) +
+                  " rad/s in only " + std::to_string(per_joint[static_cast<std::size_t>(i)]) + " samples: a longer or larger excitation is needed");
+    }
+    hold_unmoved_joint(col, i, lower, y, A, joint_of, o.min_velocity, fixed);
+    out.unmoved.push_back(i);
+  }
   VectorX sigma = VectorX::Ones(n), x = VectorX::Zero(p);
   MatrixX cov(p, p), correlation(p, p);
-  const auto passes = [&](const VectorX& fixed) {
+  const auto passes = [&](const VectorX& held) {
     for (int pass = 0; pass < 3; ++pass) {
       for (Eigen::Index r = 0; r < S * n; ++r) {
         const int i = joint_of[r];
-        A(r, col.lag(i)) = dtau_rows(r / n, i) - (col.drive ? x(col.armature(i)) * jerk_rows(r / n, i) : 0.0);
+        A(r, col.lag(i)) = dtau_rows(r / n, i) - (col.drive ? x(col.armature(i)) * jerk_rows(r / n, i) : 0.0) -
+                           (elastic ? x(col.compliance(i)) * sensor_jerk_rows(r / n, i) : 0.0);
       }
       MatrixX normal = MatrixX::Zero(p, p);
       VectorX rhs = VectorX::Zero(p);
@@ -392,7 +426,7 @@ ArmEstimate fit_arm(ArmModel& model, const ArmRecording& rec, const EstimatorOpt
         rhs += w * y(r) * A.row(r).transpose();
       }
       normal = normal.selfadjointView<Eigen::Lower>();
-      hold_fixed(fixed, normal, rhs);
+      hold_fixed(held, normal, rhs);
       const VectorX scale = normal.diagonal().cwiseMax(1e-300).cwiseSqrt().cwiseInverse();
       const MatrixX scaled = scale.asDiagonal() * normal * scale.asDiagonal();
       const Eigen::SelfAdjointEigenSolver<MatrixX> eig(scaled, Eigen::EigenvaluesOnly);
@@ -404,7 +438,7 @@ ArmEstimate fit_arm(ArmModel& model, const ArmRecording& rec, const EstimatorOpt
       correlation = ldlt.solve(MatrixX::Identity(p, p));
       cov = scale.asDiagonal() * correlation * scale.asDiagonal();
       for (Eigen::Index j = 0; j < p; ++j) {
-        if (std::isfinite(fixed(j))) cov.row(j).setZero(), cov.col(j).setZero();
+        if (std::isfinite(held(j))) cov.row(j).setZero(), cov.col(j).setZero();
       }
       const VectorX d = correlation.diagonal().cwiseMax(1e-300).cwiseSqrt().cwiseInverse();
       correlation = d.asDiagonal() * correlation * d.asDiagonal();
@@ -414,10 +448,9 @@ ArmEstimate fit_arm(ArmModel& model, const ArmRecording& rec, const EstimatorOpt
         const double e = y(r) - A.row(r).dot(x);
         ss(joint_of[r]) += e * e;
       }
-      for (int i = 0; i < n; ++i) sigma(i) = std::max(std::sqrt(ss(i) / per_joint[static_cast<std::size_t>(i)]), 1e-12);
+      for (int i = 0; i < n; ++i) sigma(i) = std::max(std::sqrt(ss(i) / std::max(per_joint[static_cast<std::size_t>(i)], 1)), 1e-12);
     }
   };
-  VectorX fixed = VectorX::Constant(p, std::numeric_limits<double>::quiet_NaN());
   passes(fixed);
   // A lag the data cannot tell from its joint's rotor (A7: no gravity torque, a light rotor) is
   // the arm's: every drive has the same torque loop, and a lag off by δT reads as a rotor off by
@@ -446,11 +479,12 @@ ArmEstimate fit_arm(ArmModel& model, const ArmRecording& rec, const EstimatorOpt
   }
   out.viscous = slice(x, cov, col.viscous(0), n);
   out.coulomb = slice(x, cov, col.coulomb(0), n);
+  if (elastic) out.compliance = slice(x, cov, col.compliance(0), n);
   out.residual_rms.resize(n);
   out.torque_rms.resize(n);
   for (int i = 0; i < n; ++i) {
-    out.residual_rms(i) = std::sqrt(ss(i) / per_joint[static_cast<std::size_t>(i)]);
-    out.torque_rms(i) = std::sqrt(lhs_ss(i) / per_joint[static_cast<std::size_t>(i)]);
+    out.residual_rms(i) = std::sqrt(ss(i) / std::max(per_joint[static_cast<std::size_t>(i)], 1));
+    out.torque_rms(i) = std::sqrt(lhs_ss(i) / std::max(per_joint[static_cast<std::size_t>(i)], 1));
   }
   out.predicted = MatrixX(S, n);
   for (Eigen::Index r = 0; r < S * n; ++r) out.predicted(r / n, r % n) = A.row(r).dot(x);
