@@ -23,6 +23,19 @@ using Eigen::MatrixXd;
 using Eigen::VectorXd;
 using Eigen::VectorXi;
 
+// Σ a[i] b[i] in two interleaved sums: the compiler keeps a floating-point sum in order, so a
+// single one is a chain of dependent adds it cannot vectorise; two make a vector lane each.
+inline double dot(const double* a, const double* b, int len) {
+  double even = 0.0, odd = 0.0;
+  int i = 0;
+  for (; i + 1 < len; i += 2) {
+    even += a[i] * b[i];
+    odd += a[i + 1] * b[i + 1];
+  }
+  if (i < len) even += a[i] * b[i];
+  return even + odd;
+}
+
 // Goldfarb and Idnani's dual method (Math. Programming 27, 1983) on one-sided constraints
 // C(:,k)ᵀ x + c0(k) ≥ 0 and equalities CE(:,i)ᵀ x + ce0(i) = 0, with the factorisation updates
 // of their paper: J = L⁻ᵀ Q and the upper triangular R of the active normals, both kept by Givens
@@ -165,9 +178,7 @@ struct DualActiveSet {
     const double* normal = &C(f, k);
     for (int c = 0; c < n; ++c) {
       const double* column = &J(f, c);
-      double v = slack >= 0 ? J(slack, c) : 0.0;
-      for (int i = 0; i < len; ++i) v += column[i] * normal[i];
-      d(c) = v;
+      d(c) = (slack >= 0 ? J(slack, c) : 0.0) + dot(column, normal, len);
     }
   }
 
@@ -178,9 +189,7 @@ struct DualActiveSet {
     if (j >= 0) return bound_sign(k) * v(j);
     const int f = first(k), len = length(k), slack = slack_var(k);
     const double* normal = &C(f, k);
-    double dot = slack >= 0 ? v(slack) : 0.0;
-    for (int i = 0; i < len; ++i) dot += normal[i] * v(f + i);
-    return dot;
+    return (slack >= 0 ? v(slack) : 0.0) + dot(normal, v.data() + f, len);
   }
 
   // From d = Jᵀ n_p: z = J(:, iq:) d(iq:) (the primal step); r = R⁻¹ d(:iq) (the dual step).
@@ -500,8 +509,12 @@ struct Solver::Impl {
     DualActiveSet& c = core;
     c.n = nv;
     c.me = sizes.equalities;
-    c.G.topLeftCorner(nv, nv).setZero();
-    c.G.topLeftCorner(n, n).triangularView<Eigen::Lower>() = pb.H.triangularView<Eigen::Lower>();
+    // G is read only in its lower triangle, and with a given factor only on its diagonal (the
+    // shortcut's check, the slacks' weights).
+    if (c.given_factor)
+      c.G.diagonal().head(n) = pb.H.diagonal();
+    else
+      c.G.topLeftCorner(n, n).triangularView<Eigen::Lower>() = pb.H.triangularView<Eigen::Lower>();
     c.g0.head(nv).setZero();
     c.g0.head(n) = pb.g;
     built_elastic = elastic;
@@ -603,14 +616,26 @@ struct Solver::Impl {
 
   static bool has_side(const Problem& pb, int i) { return pb.lower(i) > -kInf || pb.upper(i) < kInf; }
 
+  bool valid_row(const Problem& pb, int i) const {
+    if (std::isnan(pb.lower(i)) || std::isnan(pb.upper(i)) || pb.lower(i) == kInf || pb.upper(i) == -kInf) return false;
+    return !has_side(pb, i) || finite_row(pb.A, i);  // a row without sides is not read
+  }
+
   bool valid(const Problem& pb) const {
     if (!pb.H.allFinite() || !pb.g.allFinite() || !pb.A_eq.allFinite() || !pb.b_eq.allFinite()) return false;
     for (int i = 0; i < sizes.rows; ++i) {
-      if (std::isnan(pb.lower(i)) || std::isnan(pb.upper(i)) || pb.lower(i) == kInf || pb.upper(i) == -kInf) return false;
-      if (has_side(pb, i) && !finite_row(pb.A, i)) return false;  // a row without sides is not read
+      if (!valid_row(pb, i)) return false;
     }
     for (int j = 0; j < sizes.variables; ++j) {
       if (std::isnan(pb.x_lower(j)) || std::isnan(pb.x_upper(j)) || pb.x_lower(j) > pb.x_upper(j)) return false;
+    }
+    return true;
+  }
+
+  // The rows added since the last build, the only data solve_with_added_rows lets change.
+  bool valid_added_rows(const Problem& pb) const {
+    for (int i = 0; i < sizes.rows; ++i) {
+      if (!built_row(i) && !valid_row(pb, i)) return false;
     }
     return true;
   }
@@ -629,9 +654,12 @@ struct Solver::Impl {
     const VectorXd& x = result.x;
     double worst = 0.0;
     for (int i = 0; i < sizes.equalities; ++i) worst = std::max(worst, std::abs(pb.A_eq.row(i).dot(x) - pb.b_eq(i)));
+    const Eigen::Index stride = pb.A.outerStride();
     for (int i = 0; i < sizes.rows; ++i) {
       if (!has_side(pb, i)) continue;  // no constraint (the controller's absent distance rows): not read
-      const double v = pb.A.row(i).dot(x);
+      const double* a = pb.A.data() + i;  // through the stride: Eigen's row expression costs more than the sums
+      double v = 0.0;
+      for (int j = 0; j < sizes.variables; ++j) v += a[j * stride] * x(j);
       worst = std::max({worst, pb.lower(i) - v, v - pb.upper(i)});
     }
     for (int j = 0; j < sizes.variables; ++j) worst = std::max({worst, pb.x_lower(j) - x(j), x(j) - pb.x_upper(j)});
@@ -659,7 +687,7 @@ struct Solver::Impl {
     core.given_n = s.variables;
     const bool resume = mode == Mode::added_rows && resumable;
     resumable = false;
-    if (!valid(pb) || (factor && !factor->allFinite())) {
+    if (resume ? !valid_added_rows(pb) : (!valid(pb) || (factor && !factor->allFinite()))) {
       result.x.setZero();
       result.status = Status::invalid;
       result.objective = 0.0;
