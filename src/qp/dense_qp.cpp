@@ -47,14 +47,15 @@ struct DualActiveSet {
   DualActiveSet(int max_n, int max_me, int max_p)
       : G(max_n, max_n), J(max_n, max_n), R(max_n, max_n), C(max_n, max_p), CE(max_n, max_me),
         g0(max_n), c0(max_p), ce0(max_me), x(max_n), z(max_n), d(max_n), r(max_n + 1), u(max_n + 1), inverse_diagonal(max_n),
-        s(max_p), tolerance(max_p), inverse_norm(max_p), active(max_n + 1), inactive(max_p), excluded(max_p), preferred(max_p),
+        s(max_p), tolerance(max_p), inverse_norm(max_p), active(max_n + 1), candidate(max_p), preferred(max_p),
         id(max_p), bound_variable(max_p), bound_sign(max_p), first(max_p), length(max_p), twin(max_p), needs_slack(max_p), sibling(max_p), slack_var(max_p) {}
 
   enum class Outcome { solved, infeasible, inconsistent_equalities, iteration_limit, not_positive_definite };
 
   MatrixXd G, J, R, C, CE;
   VectorXd g0, c0, ce0, x, z, d, r, u, inverse_diagonal, s, tolerance, inverse_norm;
-  VectorXi active, inactive, excluded, preferred, id;
+  // candidate(k): column k may be added (inactive, and not left out of this solve as dependent).
+  VectorXi active, candidate, preferred, id;
   VectorXi bound_variable;  // per column: the bounded variable, or −1 for a general column of C
   VectorXd bound_sign;      // +1 lower bound (x_j ≥ ...), −1 upper
   VectorXi first, length;   // a general column's nonzero range
@@ -294,7 +295,7 @@ struct DualActiveSet {
 
   // The violated constraint to add: the most violated (per unit normal) of those active in the
   // previous solve, else the most violated of all; −1 if none. One pass that also sets the
-  // candidates' slacks s (the active and excluded ones are not needed); a two-sided row's upper
+  // candidates' slacks s (the others' are not needed); a two-sided row's upper
   // side (twin(k) = k − 1) reuses its lower side's product.
   int most_violated() {
     int best = -1, best_preferred = -1;
@@ -302,7 +303,7 @@ struct DualActiveSet {
     int last = -2;
     double last_dot = 0.0;
     for (int k = 0; k < p; ++k) {
-      if (!inactive(k) || excluded(k)) continue;
+      if (!candidate(k)) continue;
       double dot;
       if (twin(k) >= 0 && twin(k) == last) {
         dot = -last_dot;
@@ -333,8 +334,7 @@ struct DualActiveSet {
     r_norm = 1.0;
     equalities_active = 0;
     for (int k = 0; k < p; ++k) {
-      inactive(k) = 1;
-      excluded(k) = 0;
+      candidate(k) = 1;
     }
     // The unconstrained minimum of g = 0 is x = 0 whatever H: if it violates nothing, it is the
     // solution, and H need not be factorised (the controller's cycles with no limit active).
@@ -394,15 +394,11 @@ struct DualActiveSet {
         u(iq) += t;
         if (t2 < kInf) x.head(n) += t * z.head(n);
         if (t2 <= t1) {
-          if (add_constraint()) {
-            inactive(ip) = 0;
-          } else {
-            --iq;  // numerically dependent after all: leave it out of this solve
-            excluded(ip) = 1;
-          }
+          candidate(ip) = 0;  // added, or numerically dependent after all: left out of this solve
+          if (!add_constraint()) --iq;
           break;
         }
-        inactive(l) = 1;
+        candidate(l) = 1;
         drop_constraint(l);
         s(ip) = slack(ip);
         if (++iterations > max_iterations) return Outcome::iteration_limit;
@@ -599,8 +595,7 @@ struct Solver::Impl {
       const int first_new = k;
       add_row(pb, i, built_elastic, k);
       for (int j = first_new; j < k; ++j) {
-        c.inactive(j) = 1;
-        c.excluded(j) = 0;
+        c.candidate(j) = 1;
       }
     }
     c.p = k;
