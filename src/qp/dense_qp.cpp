@@ -300,12 +300,12 @@ struct DualActiveSet {
   int most_violated() {
     int best = -1, best_preferred = -1;
     double worst = 0.0, worst_preferred = 0.0;
-    int last = -2;
+    int last = -2;  // the last column whose product was taken (never −1: twin's "none")
     double last_dot = 0.0;
     for (int k = 0; k < p; ++k) {
       if (!candidate(k)) continue;
       double dot;
-      if (twin(k) >= 0 && twin(k) == last) {
+      if (twin(k) == last) {
         dot = -last_dot;
       } else {
         dot = normal_dot(k, x);
