@@ -10,7 +10,7 @@ import pytest
 import yaml
 
 from robot_support import free_udp_ports
-from test_emulated_robot import CLI, CYCLE_S, ROOT, Session, drive_scenario
+from test_emulated_robot import CLI, CYCLE_S, ROOT, Session, drive_scenario, kill_emulators, run_once_more_if_held_up
 
 STRIKE_S = 2.0  # into command mode: past the ramp-up and the force's first approach
 TASK_S = 3.5
@@ -35,27 +35,20 @@ def strike(tmp_path):
         scenario["configurations"]["default"]["collision_reaction"] = reaction
         scenario["configurations"]["default"]["collision_retract_distance"] = RETRACT_RAD
         path.write_text(yaml.safe_dump(scenario, sort_keys=False))
-        for attempt in range(2):
-            s = Session(tmp_path, path)
-            sessions.append(s)
-            s.start_emulator("--collision", spec, duration=TASK_S + 30)
-            code, out, err = s.run_robot("--duration", TASK_S, timeout=TASK_S + 60)
-            emulator = s.stop_emulator()
-            # On a loaded machine the emulator falls behind the wall clock, its KRCs rate the
-            # answers late and leave command mode before the strike: that run says nothing about
-            # collisions, and is run once more (any other failure is not).
-            held_up = code != 0 and "KRC not in command mode" in err and emulator["collisions"][0]["first_contact_s"] is None
-            if not held_up:
-                break
-            print("the emulator was held up (late steps", emulator["late_steps"], "): once more")
-        assert code == 0, (out, err, emulator["late_steps"], emulator["max_lag_ms"])
-        return s, emulator
+
+        def make():
+            sessions.append(Session(tmp_path, path))
+            return sessions[-1]
+
+        # A held-up emulator's KRCs leave command mode before the strike: that run says nothing
+        # about collisions (any other failure is not retried).
+        def held_up(code, err, emulator):
+            return code != 0 and "KRC not in command mode" in err and emulator["collisions"][0]["first_contact_s"] is None
+
+        return run_once_more_if_held_up(make, ("--collision", spec), TASK_S, held_up)
 
     yield run
-    for s in sessions:
-        if s.emulator and s.emulator.poll() is None:
-            s.emulator.kill()
-            s.emulator.communicate()
+    kill_emulators(sessions)
 
 
 def joints(row, name, arm):

@@ -10,7 +10,7 @@ import math
 import pytest
 import yaml
 
-from test_emulated_robot import CYCLE_S, Session, drive_scenario
+from test_emulated_robot import CYCLE_S, Session, drive_scenario, kill_emulators, run_once_more_if_held_up
 
 TASK_S = 5.0
 HAND = {"mode": "external_force", "stiffness": 300, "damping": 40, "start_s": 1.0,
@@ -40,26 +40,17 @@ def hand(tmp_path):
     sessions = []
 
     def run(yield_damping):
-        for attempt in range(2):
-            s = Session(tmp_path, hand_scenario(tmp_path, yield_damping))
-            sessions.append(s)
-            s.start_emulator(duration=TASK_S + 30)
-            code, out, err = s.run_robot("--duration", TASK_S, timeout=TASK_S + 60)
-            s.out = out
-            emulator = s.stop_emulator()
-            # On a loaded machine the emulator can fall behind the wall clock and its KRCs rate the
-            # answers late: that run says nothing about the hand and is run once more.
-            if not (code != 0 and "KRC not in command mode" in err):
-                break
-            print("the emulator was held up (late steps", emulator["late_steps"], "): once more")
-        assert code == 0, (out, err, emulator["late_steps"], emulator["max_lag_ms"])
-        return s, emulator
+        scenario = hand_scenario(tmp_path, yield_damping)
+
+        def make():
+            sessions.append(Session(tmp_path, scenario))
+            return sessions[-1]
+
+        # A held-up emulator's KRCs leave command mode: that run says nothing about the hand.
+        return run_once_more_if_held_up(make, (), TASK_S, lambda code, err, _: code != 0 and "KRC not in command mode" in err)
 
     yield run
-    for s in sessions:
-        if s.emulator and s.emulator.poll() is None:
-            s.emulator.kill()
-            s.emulator.communicate()
+    kill_emulators(sessions)
 
 
 def relative_error_max(rows):

@@ -111,10 +111,31 @@ def session(tmp_path):
         return sessions[-1]
 
     yield make
+    kill_emulators(sessions)
+
+
+def kill_emulators(sessions):
     for s in sessions:
         if s.emulator and s.emulator.poll() is None:
             s.emulator.kill()
             s.emulator.communicate()
+
+
+def run_once_more_if_held_up(make_session, emulator_options, task_s, held_up):
+    """A robot run of task_s against the emulator, run once more if held_up(code, err, emulator) says
+    the loaded machine held the emulator up (its KRCs rate the answers late and leave command mode):
+    such a run says nothing about what the test checks; any other failure is not retried."""
+    for attempt in range(2):
+        s = make_session()
+        s.start_emulator(*emulator_options, duration=task_s + 30)
+        code, out, err = s.run_robot("--duration", task_s, timeout=task_s + 60)
+        s.out = out
+        emulator = s.stop_emulator()
+        if not held_up(code, err, emulator):
+            break
+        print("the emulator was held up (late steps", emulator["late_steps"], "): once more")
+    assert code == 0, (out, err, emulator["late_steps"], emulator["max_lag_ms"])
+    return s, emulator
 
 
 def sim_metrics(tmp_path, scenario_path, scenario, duration):

@@ -125,43 +125,36 @@ def test_identify_names_the_bad_option_before_waiting(tmp_path, cli, args, messa
     assert time.monotonic() - begin < 10  # at once, not after the start timeout
 
 
-@pytest.mark.parametrize("cli", CLIS)
-def test_delay_compensation_is_refused_in_one_line(tmp_path, cli):
-    # The robot's controller steps once per arm's measurement, the predictor counts whole cycles
-    # of both arms: a configuration that asks for it is refused before anything waits.
+def refused_configuration(tmp_path, cli, old, new, name, message):
+    """chain_cleaning.yaml with `old` replaced by `new` (once) is refused in one line, exit 2, at once."""
     config, _ = silent_config(tmp_path)
     text = (ROOT / "scenarios" / "chain_cleaning.yaml").read_text()
     text = text.replace("setup: ../models/", f"setup: {ROOT / 'models'}/")
-    text = text.replace("  default:\n", "  default:\n    delay_compensation_cycles: 2\n", 1)
-    scenario = tmp_path / "chain_cleaning_delayed.yaml"
-    scenario.write_text(text)
-    robot = yaml.safe_load(config.read_text())
-    robot["scenario"] = str(scenario)
-    config.write_text(yaml.safe_dump(robot, sort_keys=False))
-    begin = time.monotonic()
-    r = subprocess.run([*CLIS[cli], str(config), "--duration", "3"], capture_output=True, text=True, timeout=60)
-    assert r.returncode != 0, (r.stdout, r.stderr)
-    assert "delay_compensation_cycles" in r.stderr and "'default'" in r.stderr, r.stderr
-    assert len(r.stderr.strip().splitlines()) == 1, r.stderr
-    assert time.monotonic() - begin < 10  # at once, not after the start timeout
-
-
-@pytest.mark.parametrize("cli", CLIS)
-def test_a_yield_without_the_absolute_task_is_refused_in_one_line(tmp_path, cli):
-    # yield_damping moves A's absolute target: without the absolute task nothing would give way,
-    # and the robot says so instead of ignoring the key.
-    config, _ = silent_config(tmp_path)
-    text = (ROOT / "scenarios" / "chain_cleaning.yaml").read_text()
-    text = text.replace("setup: ../models/", f"setup: {ROOT / 'models'}/")
-    text = text.replace("    absolute_task: true   # the reference arm holds its pose (null space)\n", "    absolute_task: false\n", 1)
-    scenario = tmp_path / "chain_cleaning_no_pose.yaml"
-    scenario.write_text(text)
+    assert old in text
+    scenario = tmp_path / name
+    scenario.write_text(text.replace(old, new, 1))
     robot = yaml.safe_load(config.read_text())
     robot["scenario"] = str(scenario)
     config.write_text(yaml.safe_dump(robot, sort_keys=False))
     begin = time.monotonic()
     r = subprocess.run([*CLIS[cli], str(config), "--duration", "3"], capture_output=True, text=True, timeout=60)
     assert r.returncode == 2, (r.stdout, r.stderr)
-    assert "yield_damping without absolute_task" in r.stderr and "'default'" in r.stderr, r.stderr
+    assert message in r.stderr and "'default'" in r.stderr, r.stderr
     assert len(r.stderr.strip().splitlines()) == 1, r.stderr
     assert time.monotonic() - begin < 10  # at once, not after the start timeout
+
+
+@pytest.mark.parametrize("cli", CLIS)
+def test_delay_compensation_is_refused_in_one_line(tmp_path, cli):
+    # The robot's controller steps once per arm's measurement, the predictor counts whole cycles
+    # of both arms: a configuration that asks for it is refused before anything waits.
+    refused_configuration(tmp_path, cli, "  default:\n", "  default:\n    delay_compensation_cycles: 2\n",
+                          "chain_cleaning_delayed.yaml", "delay_compensation_cycles")
+
+
+@pytest.mark.parametrize("cli", CLIS)
+def test_a_yield_without_the_absolute_task_is_refused_in_one_line(tmp_path, cli):
+    # yield_damping moves A's absolute target: without the absolute task nothing would give way,
+    # and the robot says so instead of ignoring the key.
+    refused_configuration(tmp_path, cli, "    absolute_task: true   # the reference arm holds its pose (null space)\n",
+                          "    absolute_task: false\n", "chain_cleaning_no_pose.yaml", "yield_damping without absolute_task")

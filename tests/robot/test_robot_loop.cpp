@@ -497,6 +497,16 @@ TEST(RobotLoop, ServingACycleDoesNotAllocate) {
   EXPECT_EQ(allocations, 0u);
 }
 
+// Both arms at their excitation's centre (q order).
+VectorX excitation_centres(const DualArmSetup& setup) {
+  VectorX q0(14);
+  for (int a = 0; a < 2; ++a) {
+    const auto model = make_arm_model(setup, a == 0 ? setup.arm_A : setup.arm_B, ArmBackend::fast);
+    q0.segment<7>(7 * a) = identify::excitation_centre(model->info().limits);
+  }
+  return q0;
+}
+
 // --identify (excitation_player.hpp): hold, move and excitation through step() and record()
 // allocate nothing, rows follow the KRC's sequence counter, and row k pairs msrJntPos of cycle k
 // with the answer to cycle k − 1 plus FRI's gravity torques; a lost measurement is filled in.
@@ -510,11 +520,7 @@ TEST(ExcitationPlayer, RecordsByTheSequenceWithoutAllocating) {
   o.first.duration_s = 0.0;
   const double cycle = 0.008;
   ExcitationPlayer player(setup, TipLoad{}, true, o, cycle, 0.1);
-  VectorX q0(14);
-  for (int a = 0; a < 2; ++a) {
-    const auto model = make_arm_model(setup, a == 0 ? setup.arm_A : setup.arm_B, ArmBackend::fast);
-    q0.segment<7>(7 * a) = identify::excitation_centre(model->info().limits);
-  }
+  const VectorX q0 = excitation_centres(setup);
   player.start(q0);
   constexpr int kLost = 400;  // arm B misses this measurement
   FriMeasurement m;
@@ -576,11 +582,7 @@ TEST(ExcitationPlayer, PlaysBothPassesAndRetriesARunaway) {
   o.retry_bandwidth_shares = {0.6};
   const double cycle = 0.008;
   ExcitationPlayer player(setup, TipLoad{}, true, o, cycle, 0.1);
-  VectorX q0(14);
-  for (int a = 0; a < 2; ++a) {
-    const auto model = make_arm_model(setup, a == 0 ? setup.arm_A : setup.arm_B, ArmBackend::fast);
-    q0.segment<7>(7 * a) = identify::excitation_centre(model->info().limits);
-  }
+  const VectorX q0 = excitation_centres(setup);
   player.start(q0);
   FriMeasurement m;
   JointValues tau{}, sent{};
