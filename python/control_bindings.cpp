@@ -318,7 +318,7 @@ singularity="none".)doc")
         out["problem"] = py::dict(py::arg("H") = p.H, py::arg("g") = p.g, py::arg("A") = p.A, py::arg("lower") = p.lower,
                                   py::arg("upper") = p.upper, py::arg("x_lower") = p.x_lower, py::arg("x_upper") = p.x_upper);
         out["solution"] = k.solver.result().x;
-        out["objective"] = k.solver.result().objective;
+        out["objective"] = qp::objective(p, k.solver.result().x);
         out["external_torque"] = k.external_torque;
         if (c.settings().constraints.arm_distance) {
           const ArmDistanceData& d = k.arm_distance;

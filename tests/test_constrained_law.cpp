@@ -102,10 +102,11 @@ TEST(ConstrainedLaw, ObjectiveFactorInvertsTheObjective) {
         const qp::Result& r = own.solve(k.problem);
         const qp::Result& ours = k.solver.result();
         ASSERT_EQ(r.status, k.status);
-        EXPECT_NEAR(ours.objective, r.objective, 1e-9 * (1.0 + std::abs(r.objective)));
+        EXPECT_TRUE(std::isnan(ours.objective)) << "the law's solver does not evaluate";
+        EXPECT_NEAR(qp::objective(k.problem, ours.x), r.objective, 1e-9 * (1.0 + std::abs(r.objective)));
         // A least-violation solution's violation is defined to the solver's tolerance, which is
         // relative to the bounds (qp::Settings::tolerance).
-        EXPECT_LE(ours.violation, r.violation + 1e-9 * (1.0 + r.violation));
+        EXPECT_LE(qp::violation(k.problem, ours.x), r.violation + 1e-9 * (1.0 + r.violation));
         const VectorX tau_own = k.tau_unconstrained + r.x;
         EXPECT_LE((tau_own - tau).cwiseAbs().maxCoeff(), 1e-7 * (1.0 + tau.cwiseAbs().maxCoeff()))
             << "weight " << weight << ", " << qp::status_name(r.status);

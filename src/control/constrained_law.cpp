@@ -179,11 +179,19 @@ qp::Sizes qp_sizes(const ConstraintConfig& c, int n) {
   return qp::Sizes{n, 0, n + static_cast<int>(distance_pairs(c).size())};
 }
 
+// The cycle reads neither the solution's objective nor its violation (qp::objective() and
+// qp::violation() give them on request).
+qp::Settings cycle_settings() {
+  qp::Settings s;
+  s.evaluate = false;
+  return s;
+}
+
 }  // namespace
 
 ConstraintData::ConstraintData(const ConstraintConfig& config, int dof_A, int dof_B)
     : problem(qp_sizes(config, dof_A + dof_B)),
-      solver(qp_sizes(config, dof_A + dof_B)),
+      solver(qp_sizes(config, dof_A + dof_B), cycle_settings()),
       first_extra_row(dof_A + dof_B),
       inverse_cholesky(MatrixX::Zero(dof_A + dof_B, dof_A + dof_B)),
       inverse_inertia(MatrixX::Zero(dof_A + dof_B, dof_A + dof_B)),

@@ -18,6 +18,8 @@ constexpr int kNotReported = -1;
 // A normal whose component off the active normals' span is below this fraction of its norm (in
 // the metric of H⁻¹) counts as dependent on them.
 constexpr double kDependence = 1e-9;
+// The reuse of the last active set: its drops and adds before it leaves the problem to the full solve.
+constexpr int kReuseSteps = 4;
 
 using Eigen::MatrixXd;
 using Eigen::VectorXd;
@@ -80,6 +82,23 @@ inline void rotate(double* a, double* b, double cc, double ss, double xny, int l
     rotate_n<kArms>(a, b, cc, ss, xny, len);
   else
     rotate_n<0>(a, b, cc, ss, xny, len);
+}
+
+// Whether every entry is finite: x · 0 is 0 for finite x, NaN otherwise; four sums the compiler
+// keeps in vector lanes (Eigen's allFinite() tests an entry at a time).
+inline bool all_finite(const MatrixXd& m) {
+  const double* p = m.data();
+  const Eigen::Index size = m.size();
+  double a = 0.0, b = 0.0, c = 0.0, e = 0.0;
+  Eigen::Index i = 0;
+  for (; i + 3 < size; i += 4) {
+    a += p[i] * 0.0;
+    b += p[i + 1] * 0.0;
+    c += p[i + 2] * 0.0;
+    e += p[i + 3] * 0.0;
+  }
+  for (; i < size; ++i) a += p[i] * 0.0;
+  return a + b + c + e == 0.0;
 }
 
 // Goldfarb and Idnani's dual method (Math. Programming 27, 1983) on one-sided constraints
@@ -536,6 +555,31 @@ Sizes checked_sizes(const Sizes& sizes) {
 
 }  // namespace
 
+double objective(const Problem& pb, const VectorXd& x) {  // H's lower triangle, without a temporary
+  const Eigen::Index n = pb.g.size();
+  double f = pb.g.dot(x);
+  for (Eigen::Index j = 0; j < n; ++j) {
+    f += 0.5 * pb.H(j, j) * x(j) * x(j);
+    for (Eigen::Index i = j + 1; i < n; ++i) f += pb.H(i, j) * x(i) * x(j);
+  }
+  return f;
+}
+
+double violation(const Problem& pb, const VectorXd& x) {
+  double worst = 0.0;
+  for (Eigen::Index i = 0; i < pb.b_eq.size(); ++i) worst = std::max(worst, std::abs(pb.A_eq.row(i).dot(x) - pb.b_eq(i)));
+  const Eigen::Index stride = pb.A.outerStride();
+  for (Eigen::Index i = 0; i < pb.lower.size(); ++i) {
+    if (!(pb.lower(i) > -kInf || pb.upper(i) < kInf)) continue;  // no constraint (the controller's absent distance rows): not read
+    const double* a = pb.A.data() + i;  // through the stride: Eigen's row expression costs more than the sums
+    double v = 0.0;
+    for (Eigen::Index j = 0; j < x.size(); ++j) v += a[j * stride] * x(j);
+    worst = std::max({worst, pb.lower(i) - v, v - pb.upper(i)});
+  }
+  for (Eigen::Index j = 0; j < x.size(); ++j) worst = std::max({worst, pb.x_lower(j) - x(j), x(j) - pb.x_upper(j)});
+  return worst;
+}
+
 const char* status_name(Status status) {
   switch (status) {
     case Status::optimal: return "optimal";
@@ -574,7 +618,16 @@ struct Solver::Impl {
         phase_one(2 * s.rows + 2 * s.variables),
         active_ids(2 * s.rows + 2 * s.variables),
         start_columns(3 * s.rows + 2 * s.variables),
-        built_row(VectorXi::Zero(s.rows)) {
+        built_row(VectorXi::Zero(s.rows)),
+        reuse_v(s.variables, s.variables),
+        reuse_gram(s.variables, s.variables),
+        reuse_lambda(s.variables),
+        reuse_b(s.variables),
+        reuse_t(s.variables),
+        reuse_w(s.variables),
+        reuse_row(s.variables),
+        reuse_ids(s.variables),
+        present(s.rows) {
     result.x = VectorXd::Zero(s.variables);
     was_active.setZero();
     phase_one.setZero();
@@ -595,6 +648,222 @@ struct Solver::Impl {
   bool built_elastic = false;  // the last build was the elastic problem's
   bool resumable = false;      // the last solve ended at a solution the core still holds
   Result result;
+  // The last active set's reuse (Settings::reuse_active_set): per constraint of its set the normal through the
+  // factor, V = Fᵀ N (a column each), and its bound b; their Gram matrix VᵀV's Cholesky factor;
+  // the multipliers λ; t = Fᵀ g.
+  MatrixXd reuse_v, reuse_gram;
+  VectorXd reuse_lambda, reuse_b, reuse_t, reuse_w, reuse_row;
+  VectorXi reuse_ids;      // the reused active set
+  VectorXi present;        // the rows with a side, present_count of them
+  int present_count = 0;
+  bool reuse_kept = false; // the last solve reused its active set: reuse_ids, V and t are its
+  bool reuse_ready = false;  // the last solve ended optimal, its active set in active_ids
+
+  // Column i of V and the bound b_i of one-sided constraint `id` (n_iᵀ x ≥ b_i, its sign folded
+  // in); false where that side is absent now.
+  bool reuse_normal(const Problem& pb, const MatrixXd& F, int id, int i) {
+    const int n = sizes.variables, m = sizes.rows;
+    const bool upper = id % 2 == 1;
+    const double sign = upper ? -1.0 : 1.0;
+    double* v = &reuse_v(0, i);
+    if (id >= 2 * m) {  // a variable bound: n = ±e_j, v = ±F(j, :)ᵀ
+      const int j = (id - 2 * m) / 2;
+      const double bound = upper ? pb.x_upper(j) : pb.x_lower(j);
+      if (!std::isfinite(bound)) return false;
+      for (int c = 0; c < n; ++c) v[c] = sign * F(j, c);
+      reuse_b(i) = sign * bound;
+      return true;
+    }
+    const int r = id / 2;
+    const double bound = upper ? pb.upper(r) : pb.lower(r);
+    if (!std::isfinite(bound)) return false;
+    const double* a = pb.A.data() + r;
+    const Eigen::Index stride = pb.A.outerStride();
+    int begin = n, end = 0;  // the row's nonzero range: the controller's rows are per arm
+    for (int j = 0; j < n; ++j) {
+      reuse_row(j) = sign * a[j * stride];
+      if (reuse_row(j) == 0.0) continue;
+      begin = std::min(begin, j);
+      end = j + 1;
+    }
+    for (int c = 0; c < n; ++c) v[c] = end > begin ? dot(&F(begin, c), &reuse_row(begin), end - begin) : 0.0;
+    reuse_b(i) = sign * bound;
+    return true;
+  }
+
+  // λ from V and the bounds (in reuse_b): VᵀV λ = b + Vᵀ t, by Cholesky. Returns the active
+  // constraint with the most negative multiplier, −1 if none is negative, −2 if the normals are
+  // numerically dependent.
+  int reuse_multipliers(int k, bool has_g) {
+    const int n = sizes.variables;
+    for (int c = 0; c < k; ++c) {
+      for (int r = c; r < k; ++r) reuse_gram(r, c) = dot(&reuse_v(0, r), &reuse_v(0, c), n);
+      reuse_lambda(c) = reuse_b(c) + (has_g ? dot(&reuse_v(0, c), reuse_t.data(), n) : 0.0);
+    }
+    for (int c = 0; c < k; ++c) {  // in place, lower triangle
+      const double diagonal = reuse_gram(c, c);
+      for (int j = 0; j < c; ++j) reuse_gram(c, c) -= reuse_gram(c, j) * reuse_gram(c, j);
+      if (!(reuse_gram(c, c) > kDependence * kDependence * diagonal)) return -2;
+      reuse_gram(c, c) = std::sqrt(reuse_gram(c, c));
+      for (int r = c + 1; r < k; ++r) {
+        double v = reuse_gram(r, c);
+        for (int j = 0; j < c; ++j) v -= reuse_gram(r, j) * reuse_gram(c, j);
+        reuse_gram(r, c) = v / reuse_gram(c, c);
+      }
+    }
+    for (int i = 0; i < k; ++i) {
+      double v = reuse_lambda(i);
+      for (int j = 0; j < i; ++j) v -= reuse_gram(i, j) * reuse_lambda(j);
+      reuse_lambda(i) = v / reuse_gram(i, i);
+    }
+    int most = -1;
+    double most_negative = 0.0;
+    for (int i = k - 1; i >= 0; --i) {
+      double v = reuse_lambda(i);
+      for (int j = i + 1; j < k; ++j) v -= reuse_gram(j, i) * reuse_lambda(j);
+      reuse_lambda(i) = v / reuse_gram(i, i);
+      if (!std::isfinite(reuse_lambda(i))) return -2;
+      if (reuse_lambda(i) < most_negative) {
+        most_negative = reuse_lambda(i);
+        most = i;
+      }
+    }
+    return most;
+  }
+
+  // The most violated constraint at x, per unit norm, beyond the method's own tolerance
+  // (DualActiveSet's columns: 1e-10 (1 + |bound|) per unit norm): its one-sided id, −1 if none,
+  // −2 for a NaN or crossed bound or a non-finite value, which the full solve reports.
+  int reuse_most_violated(const Problem& pb, const VectorXd& x) {
+    const int n = sizes.variables;
+    const double tol = settings.tolerance;
+    int worst = -1;
+    double worst_excess = 0.0;
+    const auto side = [&](int id, double excess, double bound, double norm) {
+      // excess > 0 only near a bound: the row's norm is needed there alone.
+      if (excess > 0.0 && excess > tol * (1.0 + std::abs(bound)) * norm && excess / norm > worst_excess) {
+        worst_excess = excess / norm;
+        worst = id;
+      }
+    };
+    const Eigen::Index stride = pb.A.outerStride();
+    for (int r = 0; r < present_count; ++r) {
+      const int i = present(r);
+      const double lo = pb.lower(i), hi = pb.upper(i);
+      const double v = strided_dot(pb.A.data() + i, stride, x.data(), n);
+      if (!std::isfinite(v)) return -2;
+      if (lo - v <= 0.0 && v - hi <= 0.0) continue;
+      const double norm = row_norm(pb, i);
+      if (lo > -kInf) side(2 * i, lo - v, lo, norm);
+      if (hi < kInf) side(2 * i + 1, v - hi, hi, norm);
+    }
+    const int bounds = 2 * sizes.rows;
+    for (int j = 0; j < n; ++j) {
+      const double lo = pb.x_lower(j), hi = pb.x_upper(j);
+      if (!(lo <= hi)) return -2;
+      if (lo > -kInf) side(bounds + 2 * j, lo - x(j), lo, 1.0);
+      if (hi < kInf) side(bounds + 2 * j + 1, x(j) - hi, hi, 1.0);
+    }
+    return worst;
+  }
+
+  // Σ a[j stride] x[j]: a row of the column-major A (in two sums, as dot_n).
+  static double strided_dot(const double* a, Eigen::Index stride, const double* x, int n) {
+    double even = 0.0, odd = 0.0;
+    int j = 0;
+    for (; j + 1 < n; j += 2) {
+      even += a[j * stride] * x[j];
+      odd += a[(j + 1) * stride] * x[j + 1];
+    }
+    if (j < n) even += a[j * stride] * x[j];
+    return even + odd;
+  }
+
+  // The rows with a side (present), false for a NaN or crossed side, which the full solve reports.
+  bool present_rows_of(const Problem& pb) {
+    present_count = 0;
+    for (int i = 0; i < sizes.rows; ++i) {
+      const double lo = pb.lower(i), hi = pb.upper(i);
+      if (lo == -kInf && hi == kInf) continue;  // no constraint (the controller's absent distance rows): not read
+      if (!(lo <= hi) || lo == kInf || hi == -kInf) return false;
+      present(present_count++) = i;
+    }
+    return true;
+  }
+
+  static double row_norm(const Problem& pb, int i) {
+    const double* a = pb.A.data() + i;
+    double squared = 0.0;
+    for (Eigen::Index j = 0; j < pb.A.cols(); ++j) squared += a[j * pb.A.outerStride()] * a[j * pb.A.outerStride()];
+    return std::sqrt(squared);
+  }
+
+  // Drops active constraint i of the reused set (its id, column of V and bound).
+  void reuse_drop(int i, int& k) {
+    const int n = sizes.variables;
+    for (int j = i; j + 1 < k; ++j) {
+      reuse_ids(j) = reuse_ids(j + 1);
+      reuse_b(j) = reuse_b(j + 1);
+      reuse_v.col(j).head(n) = reuse_v.col(j + 1).head(n);
+    }
+    --k;
+  }
+
+  // The last solution's active set tried on this problem (those of its sides still present):
+  // x = F (V λ − t) minimises on those constraints held as equalities; with λ ≥ 0 and nothing violated it satisfies the problem's
+  // optimality conditions, so it is the solution (the problem is strictly convex). A constraint
+  // with a negative multiplier is dropped, the most violated one added, a few times (kReuseSteps);
+  // false: solve as usual. Equalities and an infinite or NaN H are left to the full solve.
+  // added_rows: the problem of the last solve, one that reused its set, with rows added: its
+  // normals, kept in V, still hold.
+  bool reuse_solve(const Problem& pb, const MatrixXd& F, bool added_rows) {
+    const bool go_on = added_rows && reuse_kept;
+    reuse_kept = false;
+    if (!settings.reuse_active_set || !reuse_ready || sizes.equalities > 0 || !present_rows_of(pb)) return false;
+    if (!go_on && !all_finite(pb.H)) return false;
+    const int n = sizes.variables;
+    const bool has_g = !pb.g.isZero(0.0);
+    int k = 0;
+    if (go_on) {
+      k = result.active;
+    } else {
+      if (has_g) reuse_t.noalias() = F.transpose() * pb.g;
+      for (int i = 0; i < result.active; ++i) {  // a side absent now is no constraint
+        reuse_ids(k) = active_ids(i);
+        k += reuse_normal(pb, F, reuse_ids(k), k);
+      }
+    }
+    int steps = 0;
+    for (;;) {
+      const int negative = reuse_multipliers(k, has_g);
+      if (negative == -2) return false;
+      if (negative >= 0) {
+        if (++steps > kReuseSteps) return false;
+        reuse_drop(negative, k);
+        continue;
+      }
+      reuse_w.setZero();
+      if (has_g) reuse_w = -reuse_t;
+      for (int i = 0; i < k; ++i) axpy(reuse_lambda(i), &reuse_v(0, i), reuse_w.data(), n);
+      result.x.setZero();
+      for (int c = 0; c < n; ++c) axpy(reuse_w(c), &F(0, c), result.x.data(), n);  // x = F w, contiguous columns
+      const int violated = reuse_most_violated(pb, result.x);
+      if (violated == -1) break;
+      if (violated == -2 || k == n || ++steps > kReuseSteps) return false;
+      reuse_ids(k) = violated;
+      if (!reuse_normal(pb, F, violated, k)) return false;
+      ++k;
+    }
+    result.iterations = steps;
+    result.active = k;
+    reuse_kept = true;
+    was_active.setZero();
+    for (int i = 0; i < k; ++i) {
+      active_ids(i) = reuse_ids(i);
+      was_active(reuse_ids(i)) = 1;
+    }
+    return true;
+  }
 
   void add_column(int& k, int id, double c0, double tolerance_scale, double norm) {
     core.c0(k) = c0;
@@ -759,30 +1028,10 @@ struct Solver::Impl {
     return true;
   }
 
-  double objective(const Problem& pb) const {  // H's lower triangle, without a temporary
-    const VectorXd& x = result.x;
-    double f = pb.g.dot(x);
-    for (int j = 0; j < sizes.variables; ++j) {
-      f += 0.5 * pb.H(j, j) * x(j) * x(j);
-      for (int i = j + 1; i < sizes.variables; ++i) f += pb.H(i, j) * x(i) * x(j);
-    }
-    return f;
-  }
-
-  double violation(const Problem& pb) const {
-    const VectorXd& x = result.x;
-    double worst = 0.0;
-    for (int i = 0; i < sizes.equalities; ++i) worst = std::max(worst, std::abs(pb.A_eq.row(i).dot(x) - pb.b_eq(i)));
-    const Eigen::Index stride = pb.A.outerStride();
-    for (int i = 0; i < sizes.rows; ++i) {
-      if (!has_side(pb, i)) continue;  // no constraint (the controller's absent distance rows): not read
-      const double* a = pb.A.data() + i;  // through the stride: Eigen's row expression costs more than the sums
-      double v = 0.0;
-      for (int j = 0; j < sizes.variables; ++j) v += a[j * stride] * x(j);
-      worst = std::max({worst, pb.lower(i) - v, v - pb.upper(i)});
-    }
-    for (int j = 0; j < sizes.variables; ++j) worst = std::max({worst, pb.x_lower(j) - x(j), x(j) - pb.x_upper(j)});
-    return worst;
+  void evaluate(const Problem& pb) {
+    constexpr double nan = std::numeric_limits<double>::quiet_NaN();
+    result.objective = settings.evaluate ? objective(pb, result.x) : nan;
+    result.violation = settings.evaluate ? violation(pb, result.x) : nan;
   }
 
   enum class Mode { full, elastic_only, added_rows };
@@ -801,6 +1050,15 @@ struct Solver::Impl {
                   std::to_string(s.variables) + " (got " + std::to_string(factor->rows()) + " x " +
                   std::to_string(factor->cols()) + ")");
     result.iterations = 0;
+    // Rows added to a solution of a reused set: reused again, from that solution's active set.
+    result.reused = (mode == Mode::full || (mode == Mode::added_rows && !resumable)) && factor && reuse_solve(pb, *factor, mode == Mode::added_rows);
+    if (result.reused) {
+      result.status = Status::optimal;
+      resumable = false;  // the core holds no factorisation of it: rows added start again
+      evaluate(pb);
+      return result;
+    }
+    reuse_ready = false;
     result.active = 0;
     core.given_factor = factor;
     core.given_n = s.variables;
@@ -864,8 +1122,8 @@ struct Solver::Impl {
       was_active(id) = 1;
       active_ids(result.active++) = id;
     }
-    result.objective = objective(pb);
-    result.violation = violation(pb);
+    reuse_ready = status == Status::optimal;
+    evaluate(pb);
     return result;
   }
 };
@@ -897,6 +1155,7 @@ const Settings& Solver::settings() const { return impl_->settings; }
 void Solver::forget_active_set() {
   impl_->was_active.setZero();
   impl_->resumable = false;
+  impl_->reuse_ready = false;
 }
 const int* Solver::active_set() const { return impl_->active_ids.data(); }
 

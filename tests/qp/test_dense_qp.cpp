@@ -113,5 +113,78 @@ TEST(DenseQp, LeastViolationHotStartEqualsColdStart) {
               kProblems, hot_iterations, cold_iterations);
 }
 
+// A sequence of nearby problems, as the controller's cycles are, each solved by a solver that
+// reuses the last active set and by one that forgets it before each solve: the same status and
+// solution. The unconstrained minimum drifts through the rows and bounds, so that constraints
+// enter and leave the active set; a row is a scaled duplicate of another (dependent normals);
+// now and then a row's sides cross (infeasible: least violation) or a bound is NaN (invalid).
+TEST(DenseQp, ReusedActiveSetEqualsAFreshSolve) {
+  int solves = 0, reused = 0, set_changes = 0;
+  for (int seed = 0; seed < 40; ++seed) {
+    Random r(5000 + seed);
+    const int n = r.integer(4, 16), m = r.integer(n, 3 * n);
+    const MatrixXd B = r.normal(n, n), A0 = r.normal(m, n), dA = r.normal(m, n);
+    const VectorXd centre = r.normal(n), start = r.normal(n), drift = r.normal(n);
+    Problem p(Sizes{n, 0, m});
+    Solver reusing(p.sizes()), fresh(p.sizes());
+    int last_active = -1;
+    for (int step = 0; step < 60; ++step) {
+      const double t = 0.05 * step;
+      p.H = B * B.transpose() + (n + std::sin(t)) * MatrixXd::Identity(n, n);
+      p.g = -p.H * (start + t * drift);
+      p.A = A0 + 0.1 * std::sin(t) * dA;
+      p.A.row(m - 1) = 2.0 * p.A.row(0);
+      for (int i = 0; i < m; ++i) {
+        const double at = p.A.row(i).dot(centre), half = i % 3 == 0 ? kInf : 1.0 + 0.2 * (i % 4);
+        p.lower(i) = at - half;
+        p.upper(i) = i % 2 ? at + half : kInf;
+      }
+      for (int j = 0; j < n; j += 2) {
+        p.x_lower(j) = centre(j) - 1.5;
+        p.x_upper(j) = centre(j) + 1.5;
+      }
+      if (step % 20 == 13) p.upper(1) = p.lower(1) - 0.5;  // crossed: infeasible
+      if (step == 37) p.x_lower(0) = std::numeric_limits<double>::quiet_NaN();
+      const MatrixXd F = inverse_factor(p.H, r);
+      fresh.forget_active_set();
+      const Result& a = reusing.solve(p, F);
+      const Result& b = fresh.solve(p, F);
+      ASSERT_EQ(a.status, b.status) << "seed " << seed << ", step " << step;
+      EXPECT_FALSE(b.reused);
+      const double scale = std::max(1.0, b.x.cwiseAbs().maxCoeff());
+      EXPECT_LE((a.x - b.x).cwiseAbs().maxCoeff(), 1e-8 * scale) << "seed " << seed << ", step " << step;
+      EXPECT_EQ(a.active, b.active) << "seed " << seed << ", step " << step;
+      if (a.reused) {
+        EXPECT_EQ(a.status, Status::optimal);
+        EXPECT_NEAR(a.objective, b.objective, 1e-9 * std::max(1.0, std::abs(b.objective)));
+        EXPECT_LE(a.violation, 1e-8 * scale);
+      }
+      ++solves;
+      reused += a.reused;
+      set_changes += last_active >= 0 && b.active != last_active;
+      last_active = b.active;
+    }
+  }
+  std::printf("%d solves: %d of them reused the last active set; the active set's size changed %d times\n", solves,
+              reused, set_changes);
+  EXPECT_GE(reused, solves / 3) << "the sequence is meant to reuse its sets mostly";
+  EXPECT_GE(set_changes, solves / 20) << "and to change them now and then";
+}
+
+// Settings::evaluate off: NaN in the result, the same figures on request.
+TEST(DenseQp, ObjectiveAndViolationOnRequest) {
+  Random r(77);
+  const Problem p = infeasible_problem(r);
+  Settings quiet;
+  quiet.evaluate = false;
+  Solver with(p.sizes()), without(p.sizes(), quiet);
+  const Result& a = with.solve(p);
+  const Result& b = without.solve(p);
+  EXPECT_TRUE(std::isnan(b.objective) && std::isnan(b.violation));
+  EXPECT_EQ(a.x, b.x);
+  EXPECT_EQ(objective(p, b.x), a.objective);
+  EXPECT_EQ(violation(p, b.x), a.violation);
+}
+
 }  // namespace
 }  // namespace reldyn::qp

@@ -23,6 +23,14 @@
 /// A caller that knows a factor of H⁻¹ (any F with F Fᵀ = H⁻¹) can give it to solve(): H is then
 /// not factorised at all, only read for the result's objective.
 ///
+/// With a given factor, a solve first reuses the last optimal solution's active set (a sequence
+/// of nearby problems, as the controller's cycles are): the minimiser with those constraints held
+/// as equalities, from the factor and the Cholesky factor of their Gram matrix, with constraints
+/// whose multiplier is negative dropped and the most violated one added, a few times. Where no
+/// constraint is violated and no multiplier negative, that point satisfies the problem's
+/// optimality conditions, and so is its solution (the problem is strictly convex): it is returned
+/// with no dual step (Result::reused). Otherwise the dual method solves the problem as above.
+///
 /// Eigen only (no reldyn_core dependency beyond reldyn/core/error.hpp).
 #pragma once
 
@@ -45,6 +53,11 @@ struct Settings {
   double tolerance = 1e-10;
   /// ρ of the least-violation phase, relative to the mean diagonal of H.
   double elastic_weight = 1e6;
+  /// With a caller-given factor, try the last optimal solution's active set first (above).
+  bool reuse_active_set = true;
+  /// Compute Result::objective and Result::violation after each solve (false: both NaN, for a
+  /// caller that does not read them; qp::objective() and qp::violation() give them on request).
+  bool evaluate = true;
 };
 
 enum class Status {
@@ -57,6 +70,12 @@ enum class Status {
 
 /// Name of a status ("optimal", ...), for logs and errors.
 const char* status_name(Status status);
+
+struct Problem;
+/// ½ xᵀHx + gᵀx (H's lower triangle).
+double objective(const Problem& problem, const Eigen::VectorXd& x);
+/// The largest violation of any row, bound or equality at x (0 if none).
+double violation(const Problem& problem, const Eigen::VectorXd& x);
 
 /// The problem data, sized by the constructor (caller fills them; sides at ±infinity are absent).
 struct Problem {
@@ -77,8 +96,9 @@ struct Result {
   Status status = Status::invalid;
   int iterations = 0;        ///< constraints added or dropped, both phases
   int active = 0;            ///< active inequality sides (rows and bounds) at x
-  double objective = 0.0;    ///< ½ xᵀHx + gᵀx (without the elastic term)
-  double violation = 0.0;    ///< largest violation of any row, bound or equality at x
+  double objective = 0.0;    ///< ½ xᵀHx + gᵀx (without the elastic term; NaN unless Settings::evaluate)
+  double violation = 0.0;    ///< largest violation of any row, bound or equality at x (NaN unless Settings::evaluate)
+  bool reused = false;       ///< the last solution's active set, reused, solved it (Settings::reuse_active_set)
 };
 
 /// The one-sided constraints the method works with: row i's lower side is 2i, its upper side
