@@ -627,7 +627,8 @@ struct Solver::Impl {
         reuse_w(s.variables),
         reuse_row(s.variables),
         reuse_ids(s.variables),
-        present(s.rows) {
+        present(s.rows + 1),
+        row_value(s.rows) {
     result.x = VectorXd::Zero(s.variables);
     was_active.setZero();
     phase_one.setZero();
@@ -654,8 +655,9 @@ struct Solver::Impl {
   MatrixXd reuse_v, reuse_gram;
   VectorXd reuse_lambda, reuse_b, reuse_t, reuse_w, reuse_row;
   VectorXi reuse_ids;      // the reused active set
-  VectorXi present;        // the rows with a side, present_count of them
-  int present_count = 0;
+  VectorXi present;        // the rows with a side, present_count of them, of which the first `leading` rows
+  int present_count = 0, leading = 0;
+  VectorXd row_value;      // A x on the leading rows
   bool reuse_kept = false; // the last solve reused its active set: reuse_ids, V and t are its
   bool reuse_ready = false;  // the last solve ended optimal, its active set in active_ids
 
@@ -686,8 +688,15 @@ struct Solver::Impl {
       begin = std::min(begin, j);
       end = j + 1;
     }
-    for (int c = 0; c < n; ++c) v[c] = end > begin ? dot(&F(begin, c), &reuse_row(begin), end - begin) : 0.0;
     reuse_b(i) = sign * bound;
+    const int length = end - begin;
+    if (length <= 0) {  // a zero row
+      for (int c = 0; c < n; ++c) v[c] = 0.0;
+    } else if (length == kArm) {  // one arm's row (the controller's joint rows): the fixed-size dot
+      for (int c = 0; c < n; ++c) v[c] = dot_n<kArm>(&F(begin, c), &reuse_row(begin), kArm);
+    } else {
+      for (int c = 0; c < n; ++c) v[c] = dot(&F(begin, c), &reuse_row(begin), length);
+    }
     return true;
   }
 
@@ -746,11 +755,12 @@ struct Solver::Impl {
         worst = id;
       }
     };
+    leading_values(pb, x);
     const Eigen::Index stride = pb.A.outerStride();
     for (int r = 0; r < present_count; ++r) {
       const int i = present(r);
       const double lo = pb.lower(i), hi = pb.upper(i);
-      const double v = strided_dot(pb.A.data() + i, stride, x.data(), n);
+      const double v = i < leading ? row_value(i) : strided_dot(pb.A.data() + i, stride, x.data(), n);
       if (!std::isfinite(v)) return -2;
       if (lo - v <= 0.0 && v - hi <= 0.0) continue;
       const double norm = row_norm(pb, i);
@@ -767,6 +777,13 @@ struct Solver::Impl {
     return worst;
   }
 
+  // A x on the leading rows, which all have a side (the controller's joint rows), a column at a
+  // time: contiguous, where a row's product would stride through A.
+  void leading_values(const Problem& pb, const VectorXd& x) {
+    row_value.head(leading).setZero();
+    for (int j = 0; j < sizes.variables; ++j) axpy(x(j), &pb.A(0, j), row_value.data(), leading);
+  }
+
   // Σ a[j stride] x[j]: a row of the column-major A (in two sums, as dot_n).
   static double strided_dot(const double* a, Eigen::Index stride, const double* x, int n) {
     double even = 0.0, odd = 0.0;
@@ -780,13 +797,20 @@ struct Solver::Impl {
   }
 
   // The rows with a side (present), false for a NaN or crossed side, which the full solve reports.
+  // leading: how many of the first rows have a side.
   bool present_rows_of(const Problem& pb) {
+    const double* lower = pb.lower.data();
+    const double* upper = pb.upper.data();
     present_count = 0;
-    for (int i = 0; i < sizes.rows; ++i) {
-      const double lo = pb.lower(i), hi = pb.upper(i);
-      if (lo == -kInf && hi == kInf) continue;  // no constraint (the controller's absent distance rows): not read
+    for (int i = 0; i < sizes.rows; ++i) {  // no branch per row: most of the controller's are absent
+      present(present_count) = i;
+      present_count += (lower[i] != -kInf) | (upper[i] != kInf);
+    }
+    leading = 0;
+    while (leading < present_count && present(leading) == leading) ++leading;
+    for (int r = 0; r < present_count; ++r) {
+      const double lo = lower[present(r)], hi = upper[present(r)];
       if (!(lo <= hi) || lo == kInf || hi == -kInf) return false;
-      present(present_count++) = i;
     }
     return true;
   }
