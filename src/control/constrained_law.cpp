@@ -42,9 +42,9 @@ void arm_blocks(const MatrixX& cholesky, const VectorX& reciprocal, const Matrix
                 ConstraintData& data) {
   const int n = Ni == Eigen::Dynamic ? static_cast<int>(cholesky.rows()) : Ni;  // fixed: the loops unroll
   const ConstMap<Ni, Ni> L(cholesky.data(), n, n);
-  Eigen::Block<MatrixX, Ni, Ni> X(data.inverse_cholesky, offset, offset, n, n);  // X = L⁻¹, lower
+  // X = L⁻¹, lower (its upper triangle stays the constructor's zeros: nothing reads it)
+  Eigen::Block<MatrixX, Ni, Ni> X(data.inverse_cholesky, offset, offset, n, n);
   for (int c = 0; c < n; ++c) {
-    for (int i = 0; i < c; ++i) X(i, c) = 0.0;
     X(c, c) = reciprocal(c);
     for (int i = c + 1; i < n; ++i) {
       double v = 0.0;
@@ -263,11 +263,13 @@ void reset_constraints(ConstraintData& data) {
 namespace {
 
 // Rows: the joint accelerations A⁻¹ δτ within what the position and velocity limits allow.
-void joint_rows(const ConstraintConfig& c, double dt, const VectorX& torque_limit, const Eigen::Ref<const VectorX>& q,
-                const Eigen::Ref<const VectorX>& dq, ConstraintData& data) {
+void joint_rows(const ConstraintConfig& c, double dt, const VectorX& torque_limit, Eigen::Index nA,
+                const Eigen::Ref<const VectorX>& q, const Eigen::Ref<const VectorX>& dq, ConstraintData& data) {
   qp::Problem& p = data.problem;
-  const Eigen::Index n = q.size();
-  p.A.topRows(n) = data.inverse_inertia;
+  const Eigen::Index n = q.size(), nB = n - nA;
+  // A⁻¹'s diagonal blocks (the rest of these rows stays the constructor's zeros).
+  p.A.topLeftCorner(nA, nA) = data.inverse_inertia.topLeftCorner(nA, nA);
+  p.A.block(nA, nA, nB, nB) = data.inverse_inertia.bottomRightCorner(nB, nB);
   for (Eigen::Index i = 0; i < n; ++i) {
     double lo = -kInf, hi = kInf;
     if (c.joint_position) {
@@ -348,7 +350,7 @@ void constrain_torques(const ConstraintConfig& c, double rate_hz, const VectorX&
     data.q_ahead += t * dq + (0.5 * t * t) * data.previous_acceleration;
     data.dq_ahead += t * data.previous_acceleration;
   }
-  joint_rows(c, dt, torque_limit, data.q_ahead, data.dq_ahead, data);
+  joint_rows(c, dt, torque_limit, nA, data.q_ahead, data.dq_ahead, data);
   const bool lazy_pairs = c.arm_distance && !c.arm_distance_every_pair;
   if (lazy_pairs)
     arm_distance_pairs(c.geometry, c.arm_distance_min_m, c.arm_distance_omega, data.q_ahead, data.dq_ahead,

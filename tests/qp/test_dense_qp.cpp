@@ -118,8 +118,11 @@ TEST(DenseQp, LeastViolationHotStartEqualsColdStart) {
 // solution. The unconstrained minimum drifts through the rows and bounds, so that constraints
 // enter and leave the active set; a row is a scaled duplicate of another (dependent normals);
 // now and then a row's sides cross (infeasible: least violation) or a bound is NaN (invalid).
+// Every other step its last two rows come without sides and are added after the solve
+// (solve_with_added_rows, which reuses a reused solution's set again), against a fresh solve of
+// the whole problem.
 TEST(DenseQp, ReusedActiveSetEqualsAFreshSolve) {
-  int solves = 0, reused = 0, set_changes = 0;
+  int solves = 0, reused = 0, set_changes = 0, added = 0, added_reused = 0;
   for (int seed = 0; seed < 40; ++seed) {
     Random r(5000 + seed);
     const int n = r.integer(4, 16), m = r.integer(n, 3 * n);
@@ -147,6 +150,21 @@ TEST(DenseQp, ReusedActiveSetEqualsAFreshSolve) {
       if (step == 37) p.x_lower(0) = std::numeric_limits<double>::quiet_NaN();
       const MatrixXd F = inverse_factor(p.H, r);
       fresh.forget_active_set();
+      if (step % 2 == 1) {  // the last two rows added after a solve without them
+        const Problem whole = p;
+        p.lower.tail(2).setConstant(-kInf);
+        p.upper.tail(2).setConstant(kInf);
+        reusing.solve(p, F);
+        p = whole;
+        const Result& a = reusing.solve_with_added_rows(p, &F);
+        const Result& b = fresh.solve(p, F);
+        ASSERT_EQ(a.status, b.status) << "seed " << seed << ", step " << step << " (rows added)";
+        EXPECT_LE((a.x - b.x).cwiseAbs().maxCoeff(), 1e-8 * std::max(1.0, b.x.cwiseAbs().maxCoeff()))
+            << "seed " << seed << ", step " << step << " (rows added)";
+        ++added;
+        added_reused += a.reused;
+        continue;
+      }
       const Result& a = reusing.solve(p, F);
       const Result& b = fresh.solve(p, F);
       ASSERT_EQ(a.status, b.status) << "seed " << seed << ", step " << step;
@@ -165,10 +183,11 @@ TEST(DenseQp, ReusedActiveSetEqualsAFreshSolve) {
       last_active = b.active;
     }
   }
-  std::printf("%d solves: %d of them reused the last active set; the active set's size changed %d times\n", solves,
-              reused, set_changes);
+  std::printf("%d solves: %d of them reused the last active set (its size changed %d times); %d with rows added "
+              "after a solve: %d of them reused its set\n", solves, reused, set_changes, added, added_reused);
   EXPECT_GE(reused, solves / 3) << "the sequence is meant to reuse its sets mostly";
   EXPECT_GE(set_changes, solves / 20) << "and to change them now and then";
+  EXPECT_GE(added_reused, added / 3);
 }
 
 // Settings::evaluate off: NaN in the result, the same figures on request.
