@@ -1,9 +1,11 @@
 // The distance between the arms (reldyn/control/arm_distance.hpp): the links' chain against a
-// backend's tip pose and Jacobian, the distance's gradient against finite differences, the
-// closest points of segments, the constrained law unchanged while no distance row is active, and
-// the plant's arm–arm contacts where the capsules overlap.
+// backend's tip pose and Jacobian and its shortcuts against the plain products, the distance's
+// gradient against finite differences, the closest points of segments, the constrained law
+// unchanged while no distance row is active, and the plant's arm–arm contacts where the capsules
+// overlap.
 #include <gtest/gtest.h>
 
+#include <Eigen/Geometry>
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -53,6 +55,42 @@ TEST(ArmDistance, ChainMatchesTheBackendsTipPoseAndJacobian) {
       point_jacobian(chain, frames, static_cast<int>(chain.steps.size()) - 1, mine.position, J);
       const Matrix3X expected = chain.base.rotation * terms.jacobian.topRows(3);
       EXPECT_LE((J - expected).cwiseAbs().maxCoeff(), 1e-12);
+    }
+  }
+}
+
+// link_frames() skips the products a coordinate axis or an origin without rotation make trivial:
+// its frames are those of the plain composition with AngleAxis to the bit, about every axis kind.
+TEST(ArmDistance, ChainShortcutsChangeNoBit) {
+  LinkChain chain;
+  chain.base.rotation = Eigen::AngleAxisd(0.4, Vector3(1, 2, 3).normalized()).toRotationMatrix();
+  chain.base.position = Vector3(0.1, -0.2, 0.3);
+  const Vector3 axes[] = {Vector3::UnitX(), -Vector3::UnitX(), Vector3::UnitY(), -Vector3::UnitY(), Vector3::UnitZ(),
+                          -Vector3::UnitZ(), Vector3(0.6, 0.0, 0.8), Vector3::UnitZ()};
+  for (int k = 0; k < 8; ++k) {
+    LinkChain::Step s;
+    s.origin.position = Vector3(0.01 * k, 0.2, -0.1 * k);
+    if (k % 3 == 1) s.origin.rotation = Eigen::AngleAxisd(0.3 * k, Vector3(1, -1, 2).normalized()).toRotationMatrix();
+    s.axis = axes[k];
+    s.joint = k == 5 ? -1 : chain.dof++;
+    s.prismatic = k == 7;
+    chain.steps.push_back(s);
+  }
+  std::mt19937 rng(3);
+  std::uniform_real_distribution<double> angle(-3.0, 3.0);
+  std::vector<Pose> frames(chain.steps.size());
+  for (int trial = 0; trial < 50; ++trial) {
+    VectorX q(chain.dof);
+    for (Eigen::Index i = 0; i < q.size(); ++i) q(i) = angle(rng);
+    link_frames(chain, q, frames);
+    Pose frame = chain.base;
+    for (std::size_t k = 0; k < chain.steps.size(); ++k) {
+      const LinkChain::Step& s = chain.steps[k];
+      frame = frame * s.origin;
+      if (s.joint >= 0 && s.prismatic) frame.position += frame.rotation * (q(s.joint) * s.axis);
+      if (s.joint >= 0 && !s.prismatic)
+        frame.rotation = frame.rotation * Eigen::AngleAxisd(q(s.joint), s.axis).toRotationMatrix();
+      EXPECT_TRUE(frames[k].rotation == frame.rotation && frames[k].position == frame.position) << "step " << k;
     }
   }
 }

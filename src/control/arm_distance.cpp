@@ -10,21 +10,63 @@
 
 namespace reldyn {
 
-void link_frames(const LinkChain& chain, const Eigen::Ref<const VectorX>& q, std::vector<Pose>& frames) {
+// Where the shortcuts of first_link_frames() apply to a step (exactly, so that they change no bit).
+StepShape step_shape(const LinkChain::Step& step) {
+  StepShape shape;
+  shape.plain_origin = step.origin.rotation == Matrix3::Identity();
+  const Vector3& u = step.axis;
+  for (int m = 0; m < 3; ++m) {
+    if (std::abs(u(m)) == 1.0 && u((m + 1) % 3) == 0.0 && u((m + 2) % 3) == 0.0) shape.axis = m;
+  }
+  return shape;
+}
+
+namespace {
+
+// R Rot(u, v) as R * AngleAxisd(v, u).toRotationMatrix() gives it, to the bit, for u the unit
+// coordinate axis ±e_m: that matrix is c and ±s off e_m and (1 − c) + c on it, and its zeros drop
+// out of the product, leaving two columns' sums and one scaling.
+void rotate_about_axis(Matrix3& r, int m, double sign, double v) {
+  constexpr int next[] = {1, 2, 0};
+  const int i = next[m], j = next[i];
+  const double s = sign * std::sin(v), c = std::cos(v);
+  const Vector3 ri = r.col(i), rj = r.col(j);
+  r.col(i) = ri * c + rj * s;
+  r.col(j) = ri * -s + rj * c;
+  r.col(m) *= (1.0 - c) + c;
+}
+
+// The link frames of the chain's first `steps` steps, with the steps' shapes (step_shape()'s, or
+// none: found here).
+void first_link_frames(const LinkChain& chain, const Eigen::Ref<const VectorX>& q, const StepShape* shapes,
+                       Pose* frames, int steps) {
   Pose frame = chain.base;
-  for (std::size_t k = 0; k < chain.steps.size(); ++k) {
-    const LinkChain::Step& s = chain.steps[k];
-    frame = frame * s.origin;
+  for (int k = 0; k < steps; ++k) {
+    const LinkChain::Step& s = chain.steps[static_cast<std::size_t>(k)];
+    const StepShape shape = shapes ? shapes[k] : step_shape(s);
+    if (shape.plain_origin) {
+      frame.position += frame.rotation * s.origin.position;
+    } else {
+      frame = frame * s.origin;
+    }
     if (s.joint >= 0) {
       const double v = q(s.joint);
       if (s.prismatic) {
         frame.position += frame.rotation * (v * s.axis);
+      } else if (shape.axis >= 0) {
+        rotate_about_axis(frame.rotation, shape.axis, s.axis(shape.axis), v);
       } else {
         frame.rotation = frame.rotation * Eigen::AngleAxisd(v, s.axis).toRotationMatrix();
       }
     }
     frames[k] = frame;
   }
+}
+
+}  // namespace
+
+void link_frames(const LinkChain& chain, const Eigen::Ref<const VectorX>& q, std::vector<Pose>& frames) {
+  first_link_frames(chain, q, nullptr, frames.data(), static_cast<int>(chain.steps.size()));
 }
 
 // A joint's motion keeps its axis and its frame's origin: both are read from the child's frame.
@@ -136,6 +178,7 @@ ArmDistanceData::ArmDistanceData(const ArmGeometry& g, const std::string& pair_t
       free_acceleration(VectorX::Zero(g.chains[0].dof + g.chains[1].dof)),
       capsule_a(g.capsules.size()),
       capsule_b(g.capsules.size()),
+      twice_centre(g.capsules.size()),
       point_a(pairs.size()),
       point_b(pairs.size()),
       normal(pairs.size()),
@@ -152,13 +195,19 @@ ArmDistanceData::ArmDistanceData(const ArmGeometry& g, const std::string& pair_t
     const std::size_t steps = g.chains[arm].steps.size();
     frames[arm].resize(steps);
     for (auto* twist : {&twist_w, &twist_v, &velocity_w, &velocity_v}) (*twist)[arm].resize(steps);
+    step_w[arm] = step_v[arm] = Matrix3X::Zero(3, static_cast<Eigen::Index>(steps));
+    for (const LinkChain::Step& s : g.chains[arm].steps) step_shapes[arm].push_back(step_shape(s));
   }
   std::vector<char> used(g.capsules.size(), 0);
   for (const auto& pair : pairs) used[static_cast<std::size_t>(pair[0])] = used[static_cast<std::size_t>(pair[1])] = 1;
   for (std::size_t i = 0; i < g.capsules.size(); ++i) {
     const Capsule& c = g.capsules[i];
     reach(static_cast<Eigen::Index>(i)) = 0.5 * (c.b - c.a).norm() + c.radius;
-    if (used[i]) capsules_used.push_back(static_cast<int>(i));
+    if (!used[i]) continue;
+    capsules_used.push_back(static_cast<int>(i));
+    if (c.arm == 2 || c.step < 0) continue;
+    moving_capsules.push_back({static_cast<int>(i), c.arm, c.step});
+    deepest_step[static_cast<std::size_t>(c.arm)] = std::max(deepest_step[static_cast<std::size_t>(c.arm)], c.step);
   }
 }
 
@@ -243,34 +292,49 @@ namespace {
 
 constexpr double kInf = std::numeric_limits<double>::infinity();
 
-// W, V of each step's link for the arm's joint values x (ArmDistanceData::twist_w, twist_v): a
-// revolute joint's column of J(p) is axis × (p − o) = axis × p + o × axis.
-void chain_twists(const LinkChain& chain, const std::vector<Pose>& frames, const Eigen::Ref<const VectorX>& x,
-                  std::vector<Vector3>& w, std::vector<Vector3>& v) {
-  Vector3 sum_w = Vector3::Zero(), sum_v = Vector3::Zero();
-  for (std::size_t k = 0; k < chain.steps.size(); ++k) {
-    const LinkChain::Step& s = chain.steps[k];
-    if (s.joint >= 0) {
-      const Vector3 axis = frames[k].rotation * s.axis;
-      const double xj = x(s.joint);
-      if (s.prismatic) {
-        sum_v += xj * axis;
-      } else {
-        sum_w += xj * axis;
-        sum_v += xj * frames[k].position.cross(axis);
-      }
+// Each step's columns W, V of J(p) = W × p + V per unit of its joint (ArmDistanceData::step_w,
+// step_v), up to the deepest step: a revolute joint's column is axis × (p − o) = axis × p + o × axis.
+void step_columns(const LinkChain& chain, const std::vector<Pose>& frames, int deepest, Matrix3X& w, Matrix3X& v) {
+  for (int k = 0; k <= deepest; ++k) {
+    const LinkChain::Step& s = chain.steps[static_cast<std::size_t>(k)];
+    if (s.joint < 0) continue;
+    const Pose& frame = frames[static_cast<std::size_t>(k)];
+    const Vector3 axis = frame.rotation * s.axis;
+    if (s.prismatic) {
+      v.col(k) = axis;
+    } else {
+      w.col(k) = axis;
+      v.col(k) = frame.position.cross(axis);
     }
-    w[k] = sum_w;
-    v[k] = sum_v;
   }
 }
 
 using Twists = std::array<std::vector<Vector3>, 2>;
 
-void twists(const ArmGeometry& g, const Eigen::Ref<const VectorX>& x, const ArmDistanceData& d, Twists& w,
-            Twists& v) {
-  chain_twists(g.chains[0], d.frames[0], x.head(g.chains[0].dof), w[0], v[0]);
-  chain_twists(g.chains[1], d.frames[1], x.tail(g.chains[1].dof), w[1], v[1]);
+// W, V of each step's link up to the deepest (ArmDistanceData::twist_w, twist_v), from
+// step_columns(), for each of N joint vectors x[n] (A's joints, then B's) into w[n], v[n]: one
+// pass over each arm's steps.
+template <std::size_t N>
+void twists(const ArmGeometry& g, const ArmDistanceData& d, const std::array<const double*, N>& x,
+            const std::array<Twists*, N>& w, const std::array<Twists*, N>& v) {
+  for (std::size_t arm = 0; arm < 2; ++arm) {
+    const std::vector<LinkChain::Step>& steps = g.chains[arm].steps;
+    const Eigen::Index first = arm == 0 ? 0 : g.chains[0].dof;
+    std::array<Vector3, N> sum_w, sum_v;
+    for (std::size_t n = 0; n < N; ++n) sum_w[n] = sum_v[n] = Vector3::Zero();
+    for (int k = 0; k <= d.deepest_step[arm]; ++k) {
+      const int joint = steps[static_cast<std::size_t>(k)].joint;
+      for (std::size_t n = 0; n < N; ++n) {
+        if (joint >= 0) {
+          const double xj = x[n][first + joint];
+          sum_w[n] += xj * d.step_w[arm].col(k);
+          sum_v[n] += xj * d.step_v[arm].col(k);
+        }
+        (*w[n])[arm][static_cast<std::size_t>(k)] = sum_w[n];
+        (*v[n])[arm][static_cast<std::size_t>(k)] = sum_v[n];
+      }
+    }
+  }
 }
 
 // J(p) x of point p on capsule c, from twists().
@@ -291,32 +355,35 @@ double pair_rate(const ArmGeometry& g, const ArmDistanceData& d, const Twists& w
 // error of their sums (~1e-15 relative).
 constexpr double kSlack = 1e-9;
 
-// Per used capsule, max |J(p) x| over its axis' ends (J(p) x is affine in p, its norm convex: the
-// largest over the axis is at an end), from twists(), raised by the slack.
-void capsule_rate_bounds(const ArmGeometry& g, const ArmDistanceData& d, const Twists& w, const Twists& v,
-                         VectorX& bound) {
-  for (int i : d.capsules_used) {
-    const std::size_t c = static_cast<std::size_t>(i);
-    const Capsule& capsule = g.capsules[c];
-    if (capsule.arm == 2 || capsule.step < 0) {
-      bound(i) = 0.0;
-      continue;
+// Per used capsule on a moving link, max |J(p) x| over its axis' ends (J(p) x is affine in p, its
+// norm convex: the largest over the axis is at an end), raised by the slack: for each of N
+// twists() w[n], v[n] into bound[n], in one pass over the capsules.
+template <std::size_t N>
+void capsule_rate_bounds(const ArmDistanceData& d, const std::array<const Twists*, N>& w,
+                         const std::array<const Twists*, N>& v, const std::array<VectorX*, N>& bound) {
+  for (const auto& [i, arm, step] : d.moving_capsules) {
+    const Vector3& a = d.capsule_a[static_cast<std::size_t>(i)];
+    const Vector3& b = d.capsule_b[static_cast<std::size_t>(i)];
+    for (std::size_t n = 0; n < N; ++n) {
+      const Vector3& W = (*w[n])[static_cast<std::size_t>(arm)][static_cast<std::size_t>(step)];
+      const Vector3& V = (*v[n])[static_cast<std::size_t>(arm)][static_cast<std::size_t>(step)];
+      const double largest = std::max((W.cross(a) + V).squaredNorm(), (W.cross(b) + V).squaredNorm());
+      (*bound[n])(i) = std::sqrt(largest) * (1.0 + kSlack) + kSlack;
     }
-    const std::size_t arm = static_cast<std::size_t>(capsule.arm), step = static_cast<std::size_t>(capsule.step);
-    const Vector3& W = w[arm][step];
-    const Vector3& V = v[arm][step];
-    const double largest = std::max((W.cross(d.capsule_a[c]) + V).squaredNorm(), (W.cross(d.capsule_b[c]) + V).squaredNorm());
-    bound(i) = std::sqrt(largest) * (1.0 + kSlack) + kSlack;
   }
 }
 
 // Pair k's room from a lower bound `distance` of d: ω² (d − d_min) − 2ω (V_a + V_b), less the
 // slack, is below −needed (ḋ ≥ −(V_a + V_b)); the row ∇d x ≥ needed holds wherever
 // x_a + x_b < room, as ∇d x ≥ −(x_a + x_b).
-double room_from_distance(const ArmDistanceData& d, std::size_t k, double distance) {
-  const double gap = d.omega * d.omega * (distance - d.min_m);
-  const double speeds = 2.0 * d.omega * (d.speed_bound(d.pairs[k][0]) + d.speed_bound(d.pairs[k][1]));
+double room_from_distance(double omega, double min_m, double speed_a, double speed_b, double distance) {
+  const double gap = omega * omega * (distance - min_m);
+  const double speeds = 2.0 * omega * (speed_a + speed_b);
   return gap - speeds - kSlack * (1.0 + std::abs(gap) + speeds);
+}
+
+double room_from_distance(const ArmDistanceData& d, std::size_t k, double distance) {
+  return room_from_distance(d.omega, d.min_m, d.speed_bound(d.pairs[k][0]), d.speed_bound(d.pairs[k][1]), distance);
 }
 
 // Pair k's closest points, distance and normal (known 1) and its room from them; axes crossing:
@@ -376,27 +443,51 @@ bool bound_holds(const ArmGeometry& g, std::size_t k, ArmDistanceData& d) {
   return room_holds(d, k) || bound_holds_after_more(g, k, d);
 }
 
-// Pair k at known 0: its room from the spheres about its capsules' axes, d ≥ |m_b − m_a| − R_a − R_b.
-void pair_spheres(std::size_t k, ArmDistanceData& d) {
-  const std::size_t a = static_cast<std::size_t>(d.pairs[k][0]), b = static_cast<std::size_t>(d.pairs[k][1]);
-  const Vector3 twice_between = (d.capsule_a[b] + d.capsule_b[b]) - (d.capsule_a[a] + d.capsule_b[a]);
-  const Eigen::Index i = static_cast<Eigen::Index>(k);
-  d.distance_bound(i) = 0.5 * twice_between.norm() - d.reach(d.pairs[k][0]) - d.reach(d.pairs[k][1]) - kSlack;
-  d.distance(i) = std::numeric_limits<double>::quiet_NaN();
-  d.room(i) = room_from_distance(d, k, d.distance_bound(i));
-  d.known[k] = 0;
+// Every pair at known 0 (distance NaN): its room from the spheres about its capsules' axes,
+// d ≥ |m_b − m_a| − R_a − R_b. Raw pointers and local scalars: the stores cannot then force
+// reloads of d's members.
+void pair_spheres(ArmDistanceData& d) {
+  const std::array<int, 2>* pairs = d.pairs.data();
+  const Vector3* twice_centre = d.twice_centre.data();
+  const double* reach = d.reach.data();
+  const double* speed = d.speed_bound.data();
+  double* distance_bound = d.distance_bound.data();
+  double* room = d.room.data();
+  const double omega = d.omega, min_m = d.min_m;
+  for (std::size_t k = 0; k < d.pairs.size(); ++k) {
+    const int a = pairs[k][0], b = pairs[k][1];
+    const Vector3 twice_between = twice_centre[b] - twice_centre[a];
+    distance_bound[k] = 0.5 * twice_between.norm() - reach[a] - reach[b] - kSlack;
+    room[k] = room_from_distance(omega, min_m, speed[a], speed[b], distance_bound[k]);
+  }
+  d.distance.setConstant(std::numeric_limits<double>::quiet_NaN());
+  std::fill(d.known.begin(), d.known.end(), static_cast<unsigned char>(0));
 }
 
-// Pair k's row: ∇d from the point Jacobians, the row ∇d A⁻¹ per arm's block.
+// Pair k's entries of ∇d = nᵀ (J_b − J_a) in the columns of capsule c's arm, from step_columns():
+// sign nᵀ J(p) of its point p, sign −1 for c the pair's first (exactly the entries of the
+// difference: the other capsule is on another arm or the torso).
+void gradient_of_capsule(const ArmGeometry& g, std::size_t k, const Capsule& c, const Vector3& p, double sign,
+                         ArmDistanceData& d) {
+  if (c.arm == 2) return;
+  const std::size_t arm = static_cast<std::size_t>(c.arm);
+  const Eigen::Index first = arm == 0 ? 0 : g.chains[0].dof;
+  for (int j = 0; j <= c.step; ++j) {
+    const LinkChain::Step& s = g.chains[arm].steps[static_cast<std::size_t>(j)];
+    if (s.joint < 0) continue;
+    const Vector3& o = d.frames[arm][static_cast<std::size_t>(j)].position;
+    const Vector3 column = s.prismatic ? Vector3(d.step_v[arm].col(j)) : Vector3(d.step_w[arm].col(j).cross(p - o));
+    d.gradient(static_cast<Eigen::Index>(k), first + s.joint) = sign * d.normal[k].dot(column);
+  }
+}
+
+// Pair k's row: ∇d, the row ∇d A⁻¹ per arm's block.
 void make_row(const ArmGeometry& g, std::size_t k, const MatrixX& inverse_inertia, int row, qp::Problem& p,
               ArmDistanceData& d) {
-  const Capsule& ca = g.capsules[static_cast<std::size_t>(d.pairs[k][0])];
-  const Capsule& cb = g.capsules[static_cast<std::size_t>(d.pairs[k][1])];
-  capsule_point_jacobian(g, d, ca, d.point_a[k], d.jacobian_a);
-  capsule_point_jacobian(g, d, cb, d.point_b[k], d.jacobian_b);
-  d.jacobian_b -= d.jacobian_a;
   const Eigen::Index i = static_cast<Eigen::Index>(k), r = row + i;
-  d.gradient.row(i).noalias() = d.normal[k].transpose() * d.jacobian_b;
+  d.gradient.row(i).setZero();
+  gradient_of_capsule(g, k, g.capsules[static_cast<std::size_t>(d.pairs[k][0])], d.point_a[k], -1.0, d);
+  gradient_of_capsule(g, k, g.capsules[static_cast<std::size_t>(d.pairs[k][1])], d.point_b[k], 1.0, d);
   const Eigen::Index nA = g.chains[0].dof, nB = g.chains[1].dof;
   p.A.row(r).head(nA).noalias() = d.gradient.row(i).head(nA) * inverse_inertia.topLeftCorner(nA, nA);
   p.A.row(r).tail(nB).noalias() = d.gradient.row(i).tail(nB) * inverse_inertia.bottomRightCorner(nB, nB);
@@ -414,13 +505,9 @@ void drop_row(std::size_t k, int row, qp::Problem& p, ArmDistanceData& d) {
   d.row_of[k] = -1;
 }
 
-// The nearest pair's distance: the pairs' exact distances where known, and the closest points of
-// each pair left at known 0 whose spheres could come nearer than the nearest found.
-void exact_min_distance(const ArmGeometry& g, ArmDistanceData& d) {
-  double nearest = kInf;
-  for (std::size_t k = 0; k < d.pairs.size(); ++k) {
-    if (d.known[k] > 0) nearest = std::min(nearest, d.distance(static_cast<Eigen::Index>(k)));
-  }
+// The nearest pair's distance from `nearest`, that of the pairs whose distance is known: the
+// closest points of each pair left at known 0 whose spheres could come nearer than the nearest found.
+void exact_min_distance(const ArmGeometry& g, ArmDistanceData& d, double nearest) {
   for (std::size_t k = 0; k < d.pairs.size(); ++k) {
     if (d.known[k] > 0 || d.distance_bound(static_cast<Eigen::Index>(k)) > nearest) continue;
     pair_points(g, k, d);
@@ -438,25 +525,29 @@ void arm_distance_pairs(const ArmGeometry& g, double min_m, double omega, const 
   d.min_m = min_m;
   d.omega = omega;
   d.bound = bound;
-  link_frames(g.chains[0], q.head(g.chains[0].dof), d.frames[0]);
-  link_frames(g.chains[1], q.tail(g.chains[1].dof), d.frames[1]);
+  for (std::size_t arm = 0; arm < 2; ++arm) {
+    const LinkChain& chain = g.chains[arm];
+    first_link_frames(chain, q.segment(arm == 0 ? 0 : g.chains[0].dof, chain.dof), d.step_shapes[arm].data(),
+                      d.frames[arm].data(), d.deepest_step[arm] + 1);
+    step_columns(chain, d.frames[arm], d.deepest_step[arm], d.step_w[arm], d.step_v[arm]);
+  }
   for (int i : d.capsules_used) {
     const std::size_t c = static_cast<std::size_t>(i);
     capsule_ends(g, d, g.capsules[c], d.capsule_a[c], d.capsule_b[c]);
+    d.twice_centre[c] = d.capsule_a[c] + d.capsule_b[c];
   }
   d.free_acceleration.noalias() = inverse_inertia * contact_torque;
   d.free_acceleration = free_acceleration - d.free_acceleration;
-  twists(g, dq, d, d.velocity_w, d.velocity_v);
-  twists(g, d.free_acceleration, d, d.twist_w, d.twist_v);
+  twists<2>(g, d, {dq.data(), d.free_acceleration.data()}, {&d.velocity_w, &d.twist_w}, {&d.velocity_v, &d.twist_v});
   if (bound) {
-    capsule_rate_bounds(g, d, d.velocity_w, d.velocity_v, d.speed_bound);
-    capsule_rate_bounds(g, d, d.twist_w, d.twist_v, d.acceleration_bound);
+    capsule_rate_bounds<2>(d, {&d.velocity_w, &d.twist_w}, {&d.velocity_v, &d.twist_v},
+                           {&d.speed_bound, &d.acceleration_bound});
   }
   d.active = d.rows = 0;
+  if (bound) pair_spheres(d);
+  double nearest = kInf;  // of the pairs whose distance is known
   for (std::size_t k = 0; k < d.pairs.size(); ++k) {
-    if (bound) {
-      pair_spheres(k, d);
-    } else {
+    if (!bound) {
       pair_points(g, k, d);
       if (d.known[k] == 1) pair_needed(g, k, d);
     }
@@ -466,8 +557,9 @@ void arm_distance_pairs(const ArmGeometry& g, double min_m, double omega, const 
     } else {
       drop_row(k, row, p, d);
     }
+    if (d.known[k] > 0) nearest = std::min(nearest, d.distance(static_cast<Eigen::Index>(k)));
   }
-  exact_min_distance(g, d);
+  exact_min_distance(g, d, nearest);
 }
 
 int arm_distance_add_violated(const ArmGeometry& g, const VectorX& delta_tau, const MatrixX& inverse_inertia, int row,
@@ -476,8 +568,8 @@ int arm_distance_add_violated(const ArmGeometry& g, const VectorX& delta_tau, co
   d.acceleration.head(nA).noalias() = inverse_inertia.topLeftCorner(nA, nA) * delta_tau.head(nA);
   d.acceleration.tail(nB).noalias() = inverse_inertia.bottomRightCorner(nB, nB) * delta_tau.tail(nB);
   d.acceleration += d.free_acceleration;
-  twists(g, d.acceleration, d, d.twist_w, d.twist_v);
-  if (d.bound) capsule_rate_bounds(g, d, d.twist_w, d.twist_v, d.acceleration_bound);
+  twists<1>(g, d, {d.acceleration.data()}, {&d.twist_w}, {&d.twist_v});
+  if (d.bound) capsule_rate_bounds<1>(d, {&d.twist_w}, {&d.twist_v}, {&d.acceleration_bound});
   int added = 0;
   for (std::size_t k = 0; k < d.pairs.size(); ++k) {
     if (d.row_of[k] >= 0 || bound_holds(g, k, d)) continue;

@@ -77,11 +77,22 @@ void closest_points(const Vector3& p0, const Vector3& p1, const Vector3& q0, con
 /// within one arm, or a pair without capsules.
 std::vector<std::array<int, 2>> capsule_pairs(const ArmGeometry& geometry, const std::string& pairs);
 
+/// Where a chain step's frame needs fewer products (exactly: no bit changes): its origin has no
+/// rotation, and its revolute joint turns about the coordinate axis `axis` (0-2; −1: another).
+struct StepShape {
+  bool plain_origin = false;
+  int axis = -1;
+};
+
+/// The step's shape, by exact comparisons.
+StepShape step_shape(const LinkChain::Step& step);
+
 /// Per cycle: the distance rows' scratch and outputs, sized once.
 struct ArmDistanceData {
   ArmDistanceData() = default;
   ArmDistanceData(const ArmGeometry& geometry, const std::string& pairs);
   std::vector<std::array<int, 2>> pairs;   ///< capsule indices
+  /// Per arm and chain step, its link's frame (arm_distance_pairs(): up to deepest_step).
   std::array<std::vector<Pose>, 2> frames;
   Matrix3X jacobian_a, jacobian_b;         ///< 3 x (dof_A + dof_B)
   VectorX distance;                        ///< per pair, this cycle (m, surface to surface; arm_distance_pairs(): NaN where known is 0)
@@ -89,19 +100,31 @@ struct ArmDistanceData {
   VectorX free_acceleration;               ///< n: q̈_free of the rows
   double min_distance = 0.0;               ///< of all pairs, this cycle
   int active = 0;                          ///< pairs whose row the free acceleration violates, this cycle
-  /// The law's pairs, this cycle (arm_distance_pairs()): per capsule its ends in {1}; per pair the
-  /// closest points, the unit normal, the row's right-hand side −2ω ḋ − ω² (d − min_m) (where
-  /// known is 2), and whether the pair is a row of the QP (row_of: its row, −1 if none).
-  std::vector<Vector3> capsule_a, capsule_b;
+  /// The law's pairs, this cycle (arm_distance_pairs()): per capsule its ends in {1} and their sum
+  /// (twice its axis' midpoint); per pair the closest points, the unit normal, the row's right-hand
+  /// side −2ω ḋ − ω² (d − min_m) (where known is 2), and whether the pair is a row of the QP
+  /// (row_of: its row, −1 if none).
+  std::vector<Vector3> capsule_a, capsule_b, twice_centre;
   std::vector<Vector3> point_a, point_b, normal;
   VectorX needed;
   std::vector<int> row_of;
   int rows = 0;                            ///< pairs that are rows this cycle
   VectorX acceleration;                    ///< scratch: q̈_free + A⁻¹ δτ
-  /// Per arm and chain step: Σ axis_j x_j and Σ o_j × axis_j x_j over the joints up to it, so that
-  /// J(p) x = W × p + V for a point p on the step's link: of the acceleration being checked
-  /// (twist_*), and of q̇ (velocity_*).
+  /// Per arm and chain step up to deepest_step: Σ axis_j x_j and Σ o_j × axis_j x_j over the joints
+  /// up to it, so that J(p) x = W × p + V for a point p on the step's link: of the acceleration
+  /// being checked (twist_*), and of q̇ (velocity_*).
   std::array<std::vector<Vector3>, 2> twist_w, twist_v, velocity_w, velocity_v;
+  /// Per arm and chain step up to deepest_step, this cycle (arm_distance_pairs()): its joint's
+  /// column of J(p) = W × p + V per unit of the joint, as the columns W, V (revolute: the axis in
+  /// {1} and o × axis; prismatic: 0 and the axis; fixed: 0, 0).
+  std::array<Matrix3X, 2> step_w, step_v;
+  /// Per arm and chain step, its step_shape().
+  std::array<std::vector<StepShape>, 2> step_shapes;
+  /// Per arm, the deepest chain step a capsule of some pair sits on (−1: none).
+  std::array<int, 2> deepest_step = {-1, -1};
+  /// The capsules of some pair on a moving link, as {capsule, arm, step} (the others' rate bounds
+  /// stay 0).
+  std::vector<std::array<int, 3>> moving_capsules;
   /// The bound that rules a pair out before its closest points (arm_distance_pairs()): per capsule
   /// its reach (half its axis plus its radius: the sphere about the axis' midpoint that holds it)
   /// and, this cycle, the largest |J(p) q̇| and |J(p) x| of a point p on its axis (at one of its
