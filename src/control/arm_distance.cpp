@@ -6,6 +6,7 @@
 #include <limits>
 #include <sstream>
 
+#include "control/block_product.hpp"
 #include "reldyn/core/error.hpp"
 
 namespace reldyn {
@@ -190,7 +191,8 @@ ArmDistanceData::ArmDistanceData(const ArmGeometry& g, const std::string& pair_t
       acceleration_bound(VectorX::Zero(static_cast<Eigen::Index>(g.capsules.size()))),
       room(VectorX::Zero(static_cast<Eigen::Index>(pairs.size()))),
       distance_bound(VectorX::Zero(static_cast<Eigen::Index>(pairs.size()))),
-      known(pairs.size(), 0) {
+      known(pairs.size(), 0),
+      keep(pairs.size(), 0) {
   for (int arm = 0; arm < 2; ++arm) {
     const std::size_t steps = g.chains[arm].steps.size();
     frames[arm].resize(steps);
@@ -489,12 +491,25 @@ void make_row(const ArmGeometry& g, std::size_t k, const MatrixX& inverse_inerti
   gradient_of_capsule(g, k, g.capsules[static_cast<std::size_t>(d.pairs[k][0])], d.point_a[k], -1.0, d);
   gradient_of_capsule(g, k, g.capsules[static_cast<std::size_t>(d.pairs[k][1])], d.point_b[k], 1.0, d);
   const Eigen::Index nA = g.chains[0].dof, nB = g.chains[1].dof;
-  p.A.row(r).head(nA).noalias() = d.gradient.row(i).head(nA) * inverse_inertia.topLeftCorner(nA, nA);
-  p.A.row(r).tail(nB).noalias() = d.gradient.row(i).tail(nB) * inverse_inertia.bottomRightCorner(nB, nB);
+  if (nA == 7 && nB == 7) {  // fixed sizes: Eigen's run-time sized products cost more in their set-up than in the sums
+    p.A.row(r).head<7>().noalias() = d.gradient.row(i).head<7>().lazyProduct(inverse_inertia.topLeftCorner<7, 7>());
+    p.A.row(r).segment<7>(7).noalias() = d.gradient.row(i).segment<7>(7).lazyProduct(inverse_inertia.block<7, 7>(7, 7));
+  } else {
+    p.A.row(r).head(nA).noalias() = d.gradient.row(i).head(nA) * inverse_inertia.topLeftCorner(nA, nA);
+    p.A.row(r).tail(nB).noalias() = d.gradient.row(i).tail(nB) * inverse_inertia.bottomRightCorner(nB, nB);
+  }
   p.lower(r) = d.needed(i) - d.gradient.row(i).dot(d.free_acceleration);
   p.upper(r) = kInf;
   d.row_of[k] = static_cast<int>(r);
   ++d.rows;
+}
+
+// Pair k's closest points and right-hand side, however much the bound had computed (known 2);
+// false where its axes cross (no direction to push along: no row).
+bool pair_right_hand_side(const ArmGeometry& g, std::size_t k, ArmDistanceData& d) {
+  if (d.known[k] == 0) pair_points(g, k, d);
+  if (d.known[k] == 1) pair_needed(g, k, d);
+  return std::isfinite(d.needed(static_cast<Eigen::Index>(k)));
 }
 
 void drop_row(std::size_t k, int row, qp::Problem& p, ArmDistanceData& d) {
@@ -536,7 +551,7 @@ void arm_distance_pairs(const ArmGeometry& g, double min_m, double omega, const 
     capsule_ends(g, d, g.capsules[c], d.capsule_a[c], d.capsule_b[c]);
     d.twice_centre[c] = d.capsule_a[c] + d.capsule_b[c];
   }
-  d.free_acceleration.noalias() = inverse_inertia * contact_torque;
+  block_product(inverse_inertia, g.chains[0].dof, contact_torque, d.free_acceleration);
   d.free_acceleration = free_acceleration - d.free_acceleration;
   twists<2>(g, d, {dq.data(), d.free_acceleration.data()}, {&d.velocity_w, &d.twist_w}, {&d.velocity_v, &d.twist_v});
   if (bound) {
@@ -551,8 +566,11 @@ void arm_distance_pairs(const ArmGeometry& g, double min_m, double omega, const 
       pair_points(g, k, d);
       if (d.known[k] == 1) pair_needed(g, k, d);
     }
-    if (!bound_holds(g, k, d) && d.needed(static_cast<Eigen::Index>(k)) - pair_rate(g, d, d.twist_w, d.twist_v, k) > 0.0) {
-      ++d.active;
+    const bool kept = d.keep[k] && pair_right_hand_side(g, k, d);
+    const bool violated =
+        !bound_holds(g, k, d) && d.needed(static_cast<Eigen::Index>(k)) - pair_rate(g, d, d.twist_w, d.twist_v, k) > 0.0;
+    d.active += violated;
+    if (kept || violated) {
       make_row(g, k, inverse_inertia, row, p, d);
     } else {
       drop_row(k, row, p, d);
@@ -564,9 +582,7 @@ void arm_distance_pairs(const ArmGeometry& g, double min_m, double omega, const 
 
 int arm_distance_add_violated(const ArmGeometry& g, const VectorX& delta_tau, const MatrixX& inverse_inertia, int row,
                               qp::Problem& p, ArmDistanceData& d) {
-  const Eigen::Index nA = g.chains[0].dof, nB = g.chains[1].dof;
-  d.acceleration.head(nA).noalias() = inverse_inertia.topLeftCorner(nA, nA) * delta_tau.head(nA);
-  d.acceleration.tail(nB).noalias() = inverse_inertia.bottomRightCorner(nB, nB) * delta_tau.tail(nB);
+  block_product(inverse_inertia, g.chains[0].dof, delta_tau, d.acceleration);
   d.acceleration += d.free_acceleration;
   twists<1>(g, d, {d.acceleration.data()}, {&d.twist_w}, {&d.twist_v});
   if (d.bound) capsule_rate_bounds<1>(d, {&d.twist_w}, {&d.twist_v}, {&d.acceleration_bound});

@@ -5,6 +5,7 @@
 #include <limits>
 #include <string>
 
+#include "control/block_product.hpp"
 #include "reldyn/core/error.hpp"
 
 namespace reldyn {
@@ -67,20 +68,6 @@ void arm_blocks(const MatrixX& cholesky, const VectorX& reciprocal, const Matrix
     for (int k = c; k < n; ++k) v += Z.col(k) * X(k, c);
     task_map.col(c) = v;
   }
-}
-
-// out = blkdiag(M_A, M_B) v for M's diagonal blocks (A's nA x nA first); at 7 + 7 of fixed size
-// (Eigen's run-time sized products cost more in their set-up than in the sums).
-void block_product(const MatrixX& m, int nA, const VectorX& v, VectorX& out) {
-  const Eigen::Index nB = m.rows() - nA;
-  if (nA == 7 && nB == 7) {
-    const Eigen::Block<const MatrixX, 7, 7> m_A(m, 0, 0), m_B(m, 7, 7);
-    out.head<7>().noalias() = m_A * v.head<7>();
-    out.tail<7>().noalias() = m_B * v.tail<7>();
-    return;
-  }
-  out.head(nA).noalias() = m.topLeftCorner(nA, nA) * v.head(nA);
-  out.tail(nB).noalias() = m.bottomRightCorner(nB, nB) * v.tail(nB);
 }
 
 // The task's metric S of H = A⁻¹ + (J A⁻¹)ᵀ S (J A⁻¹): S = D Λ D with D = (W − I)^½ =
@@ -258,9 +245,23 @@ void reset_constraints(ConstraintData& data) {
   data.solver.forget_active_set();
   data.tau_previous.setConstant(std::numeric_limits<double>::quiet_NaN());  // none yet
   data.external_torque.setZero();
+  std::fill(data.arm_distance.keep.begin(), data.arm_distance.keep.end(), 0);
 }
 
 namespace {
+
+// The distance pairs whose rows the last solution holds active: rows from the start of the next
+// cycle (ArmDistanceData::keep), where the solver's reuse of its active set looks for them.
+void keep_active_pairs(ConstraintData& data) {
+  std::vector<unsigned char>& keep = data.arm_distance.keep;
+  std::fill(keep.begin(), keep.end(), 0);
+  const int* ids = data.solver.active_set();
+  const int rows = static_cast<int>(data.problem.lower.size());
+  for (int i = 0; i < data.solver.result().active; ++i) {
+    const int pair = ids[i] / 2 - data.first_extra_row;  // ids below 2 × rows are rows' sides
+    if (ids[i] < 2 * rows && pair >= 0) keep[static_cast<std::size_t>(pair)] = 1;
+  }
+}
 
 // Rows: the joint accelerations A⁻¹ δτ within what the position and velocity limits allow.
 void joint_rows(const ConstraintConfig& c, double dt, const VectorX& torque_limit, Eigen::Index nA,
@@ -383,6 +384,7 @@ void constrain_torques(const ConstraintConfig& c, double rate_hz, const VectorX&
     iterations += solved_result->iterations;
   }
   const qp::Result& r = *solved_result;
+  if (lazy_pairs) keep_active_pairs(data);
   data.status = r.status;
   data.iterations = iterations;
   data.active = r.active;

@@ -138,6 +138,10 @@ struct ArmDistanceData {
   /// (distance NaN), 1 its closest points, distance and normal, 2 also its right-hand side.
   VectorX room, distance_bound;
   std::vector<unsigned char> known;
+  /// Per pair, the caller's: a row of the QP this cycle whatever its barrier (where its axes do not
+  /// cross). The law sets the pairs whose rows its last solution held active, so that the
+  /// solver's reuse of that active set finds them: a row that does not bind changes no solution.
+  std::vector<unsigned char> keep;
   bool bound = true;                       ///< this cycle's arm_distance_pairs() used the bound
   double min_m = 0.0, omega = 1.0;         ///< this cycle's barrier
 };
