@@ -512,9 +512,12 @@ bool pair_right_hand_side(const ArmGeometry& g, std::size_t k, ArmDistanceData& 
   return std::isfinite(d.needed(static_cast<Eigen::Index>(k)));
 }
 
+// An absent row stays as the last drop or the problem's constructor left it (nothing else writes
+// the distance rows): only a row of the last cycle is cleared.
 void drop_row(std::size_t k, int row, qp::Problem& p, ArmDistanceData& d) {
+  if (d.row_of[k] < 0) return;
   const Eigen::Index r = row + static_cast<Eigen::Index>(k);
-  if (d.row_of[k] >= 0) p.A.row(r).setZero();
+  p.A.row(r).setZero();
   p.lower(r) = -kInf;
   p.upper(r) = kInf;
   d.row_of[k] = -1;
