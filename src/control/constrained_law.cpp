@@ -6,6 +6,7 @@
 #include <string>
 
 #include "control/block_product.hpp"
+#include "core/kernel_clones.hpp"
 #include "reldyn/core/error.hpp"
 
 namespace reldyn {
@@ -158,6 +159,16 @@ bool objective_factor(const MatrixX& cholesky_A, const MatrixX& cholesky_B, cons
 
 namespace {
 
+// The 7 + 7 arms' blocks, objective and factor in one kernel (RELDYN_KERNEL: flattened, and cloned
+// for the CPUs with FMA).
+RELDYN_KERNEL void objective_blocks_7(const RelativeData& relative, ConstraintData& data) {
+  arm_blocks<7>(relative.cholesky_A, relative.cholesky_reciprocal_A, relative.half_solved_j_A, 0, data);
+  arm_blocks<7>(relative.cholesky_B, relative.cholesky_reciprocal_B, relative.half_solved_j_B, 7, data);
+  objective<14>(data.task_metric, data);
+  data.has_objective_factor = objective_factor<7>(relative.cholesky_A, relative.cholesky_B, relative.half_solved_j_A,
+                                                   relative.half_solved_j_B, relative.op.jacobian, data);
+}
+
 std::vector<std::array<int, 2>> distance_pairs(const ConstraintConfig& c) {
   return c.arm_distance ? capsule_pairs(c.geometry, c.arm_distance_pairs) : std::vector<std::array<int, 2>>{};
 }
@@ -306,11 +317,7 @@ void constrain_torques(const ConstraintConfig& c, double rate_hz, const VectorX&
   // The arms' Cholesky factors of this cycle's operational space: A⁻¹ and J A⁻¹ without a new
   // factorisation. Fixed sizes at 7 + 7, where Eigen unrolls the small products.
   if (nA == 7 && nB == 7) {
-    arm_blocks<7>(relative.cholesky_A, relative.cholesky_reciprocal_A, relative.half_solved_j_A, 0, data);
-    arm_blocks<7>(relative.cholesky_B, relative.cholesky_reciprocal_B, relative.half_solved_j_B, nA, data);
-    objective<14>(data.task_metric, data);
-    data.has_objective_factor = objective_factor<7>(relative.cholesky_A, relative.cholesky_B, relative.half_solved_j_A,
-                                                     relative.half_solved_j_B, relative.op.jacobian, data);
+    objective_blocks_7(relative, data);
   } else {
     arm_blocks<Eigen::Dynamic>(relative.cholesky_A, relative.cholesky_reciprocal_A, relative.half_solved_j_A, 0, data);
     arm_blocks<Eigen::Dynamic>(relative.cholesky_B, relative.cholesky_reciprocal_B, relative.half_solved_j_B, nA, data);
