@@ -7,6 +7,7 @@
 #include <sstream>
 
 #include "control/block_product.hpp"
+#include "core/kernel_clones.hpp"
 #include "reldyn/core/error.hpp"
 
 namespace reldyn {
@@ -536,7 +537,7 @@ void exact_min_distance(const ArmGeometry& g, ArmDistanceData& d, double nearest
 
 }  // namespace
 
-void arm_distance_pairs(const ArmGeometry& g, double min_m, double omega, const Eigen::Ref<const VectorX>& q,
+RELDYN_KERNEL void arm_distance_pairs(const ArmGeometry& g, double min_m, double omega, const Eigen::Ref<const VectorX>& q,
                         const Eigen::Ref<const VectorX>& dq, const MatrixX& inverse_inertia,
                         const VectorX& free_acceleration, const VectorX& contact_torque, int row, qp::Problem& p,
                         ArmDistanceData& d, bool bound) {
@@ -583,7 +584,7 @@ void arm_distance_pairs(const ArmGeometry& g, double min_m, double omega, const 
   exact_min_distance(g, d, nearest);
 }
 
-int arm_distance_add_violated(const ArmGeometry& g, const VectorX& delta_tau, const MatrixX& inverse_inertia, int row,
+RELDYN_KERNEL int arm_distance_add_violated(const ArmGeometry& g, const VectorX& delta_tau, const MatrixX& inverse_inertia, int row,
                               qp::Problem& p, ArmDistanceData& d) {
   block_product(inverse_inertia, g.chains[0].dof, delta_tau, d.acceleration);
   d.acceleration += d.free_acceleration;
