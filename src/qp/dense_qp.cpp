@@ -834,8 +834,9 @@ struct Solver::Impl {
   }
 
   // The last solution's active set tried on this problem (those of its sides still present):
-  // x = F (V λ − t) minimises on those constraints held as equalities; with λ ≥ 0 and nothing violated it satisfies the problem's
-  // optimality conditions, so it is the solution (the problem is strictly convex). A constraint
+  // x = F (V λ − t) minimises on those constraints held as equalities; with λ ≥ 0 and nothing
+  // violated it satisfies the problem's optimality conditions, so it is the solution (the
+  // problem is strictly convex). A constraint
   // with a negative multiplier is dropped, the most violated one added, a few times (kReuseSteps);
   // false: solve as usual. Equalities and an infinite or NaN H are left to the full solve.
   // added_rows: the problem of the last solve, one that reused its set, with rows added: its
@@ -872,7 +873,10 @@ struct Solver::Impl {
       result.x.setZero();
       for (int c = 0; c < n; ++c) axpy(reuse_w(c), &F(0, c), result.x.data(), n);  // x = F w, contiguous columns
       const int violated = reuse_most_violated(pb, result.x);
-      if (violated == -1) break;
+      if (violated == -1) {
+        if (!result.x.allFinite()) return false;  // a NaN factor: the full solve reports it
+        break;
+      }
       if (violated == -2 || k == n || ++steps > kReuseSteps) return false;
       reuse_ids(k) = violated;
       if (!reuse_normal(pb, F, violated, k)) return false;
@@ -1075,7 +1079,8 @@ struct Solver::Impl {
                   std::to_string(factor->cols()) + ")");
     result.iterations = 0;
     // Rows added to a solution of a reused set: reused again, from that solution's active set.
-    result.reused = (mode == Mode::full || (mode == Mode::added_rows && !resumable)) && factor && reuse_solve(pb, *factor, mode == Mode::added_rows);
+    const bool reusable = mode == Mode::full || (mode == Mode::added_rows && !resumable);
+    result.reused = reusable && factor && reuse_solve(pb, *factor, mode == Mode::added_rows);
     if (result.reused) {
       result.status = Status::optimal;
       resumable = false;  // the core holds no factorisation of it: rows added start again

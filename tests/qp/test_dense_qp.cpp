@@ -117,7 +117,8 @@ TEST(DenseQp, LeastViolationHotStartEqualsColdStart) {
 // reuses the last active set and by one that forgets it before each solve: the same status and
 // solution. The unconstrained minimum drifts through the rows and bounds, so that constraints
 // enter and leave the active set; a row is a scaled duplicate of another (dependent normals);
-// now and then a row's sides cross (infeasible: least violation) or a bound is NaN (invalid).
+// now and then a row's sides cross (infeasible: least violation), a bound or the factor is NaN
+// (invalid).
 // Every other step its last two rows come without sides and are added after the solve
 // (solve_with_added_rows, which reuses a reused solution's set again), against a fresh solve of
 // the whole problem.
@@ -148,7 +149,8 @@ TEST(DenseQp, ReusedActiveSetEqualsAFreshSolve) {
       }
       if (step % 20 == 13) p.upper(1) = p.lower(1) - 0.5;  // crossed: infeasible
       if (step == 37) p.x_lower(0) = std::numeric_limits<double>::quiet_NaN();
-      const MatrixXd F = inverse_factor(p.H, r);
+      MatrixXd F = inverse_factor(p.H, r);
+      if (step == 44 || step == 45) F(0, 0) = std::numeric_limits<double>::quiet_NaN();  // invalid, reused or not
       fresh.forget_active_set();
       if (step % 2 == 1) {  // the last two rows added after a solve without them
         const Problem whole = p;
