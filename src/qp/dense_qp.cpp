@@ -101,6 +101,27 @@ inline bool all_finite(const MatrixXd& m) {
   return a + b + c + e == 0.0;
 }
 
+// Row i of the column-major A, read through its stride (Eigen's row expressions cost more in
+// index arithmetic than in the sums here): its nonzero range [begin, end) (empty for a zero row)
+// and squared norm.
+struct RowRange {
+  int begin = 0, end = 0;
+  double squared_norm = 0.0;
+};
+
+inline RowRange row_range(const MatrixXd& A, int i) {
+  const double* a = A.data() + i;
+  RowRange range;
+  for (Eigen::Index j = 0; j < A.cols(); ++j) {
+    const double v = a[j * A.outerStride()];
+    if (v == 0.0) continue;
+    range.squared_norm += v * v;
+    if (range.end == 0) range.begin = static_cast<int>(j);
+    range.end = static_cast<int>(j) + 1;
+  }
+  return range;
+}
+
 // Goldfarb and Idnani's dual method (Math. Programming 27, 1983) on one-sided constraints
 // C(:,k)ᵀ x + c0(k) ≥ 0 and equalities CE(:,i)ᵀ x + ce0(i) = 0, with the factorisation updates
 // of their paper: J = L⁻ᵀ Q and the upper triangular R of the active normals, both kept by Givens
@@ -681,13 +702,9 @@ struct Solver::Impl {
     if (!std::isfinite(bound)) return false;
     const double* a = pb.A.data() + r;
     const Eigen::Index stride = pb.A.outerStride();
-    int begin = n, end = 0;  // the row's nonzero range: the controller's rows are per arm
-    for (int j = 0; j < n; ++j) {
-      reuse_row(j) = sign * a[j * stride];
-      if (reuse_row(j) == 0.0) continue;
-      begin = std::min(begin, j);
-      end = j + 1;
-    }
+    const RowRange range = row_range(pb.A, r);  // the controller's rows are per arm
+    const int begin = range.begin, end = range.end;
+    for (int j = begin; j < end; ++j) reuse_row(j) = sign * a[j * stride];
     reuse_b(i) = sign * bound;
     const int length = end - begin;
     if (length <= 0) {  // a zero row
@@ -763,7 +780,7 @@ struct Solver::Impl {
       const double v = i < leading ? row_value(i) : strided_dot(pb.A.data() + i, stride, x.data(), n);
       if (!std::isfinite(v)) return -2;
       if (lo - v <= 0.0 && v - hi <= 0.0) continue;
-      const double norm = row_norm(pb, i);
+      const double norm = std::sqrt(row_range(pb.A, i).squared_norm);
       if (lo > -kInf) side(2 * i, lo - v, lo, norm);
       if (hi < kInf) side(2 * i + 1, v - hi, hi, norm);
     }
@@ -813,13 +830,6 @@ struct Solver::Impl {
       if (!(lo <= hi) || lo == kInf || hi == -kInf) return false;
     }
     return true;
-  }
-
-  static double row_norm(const Problem& pb, int i) {
-    const double* a = pb.A.data() + i;
-    double squared = 0.0;
-    for (Eigen::Index j = 0; j < pb.A.cols(); ++j) squared += a[j * pb.A.outerStride()] * a[j * pb.A.outerStride()];
-    return std::sqrt(squared);
   }
 
   // Drops active constraint i of the reused set (its id, column of V and bound).
@@ -961,23 +971,12 @@ struct Solver::Impl {
   // Row i's columns (a side each) from column k on; in the elastic problem each will get the
   // row's slack when first added (DualActiveSet::give_slack).
   void add_row(const Problem& pb, int i, bool elastic, int& k) {
-    const int n = sizes.variables;
     DualActiveSet& c = core;
-    // The row's nonzero range [begin, end) (empty for a zero row).
-    // A row of the column-major A, read through its stride (Eigen's row expressions cost more
-    // in index arithmetic than in the sums here).
     const double* a = pb.A.data() + i;
     const Eigen::Index stride = pb.A.outerStride();
-    int begin = 0, end = 0;
-    double squared_norm = 0.0;
-    for (int j = 0; j < n; ++j) {
-      const double v = a[j * stride];
-      if (v == 0.0) continue;
-      squared_norm += v * v;
-      if (end == 0) begin = j;
-      end = j + 1;
-    }
-    const double row_norm = std::sqrt(squared_norm);
+    const RowRange range = row_range(pb.A, i);
+    const int begin = range.begin, end = range.end;
+    const double row_norm = std::sqrt(range.squared_norm);
     const int first_column = k;
     for (int side = 0; side < 2; ++side) {
       const double bound = side == 0 ? pb.lower(i) : pb.upper(i);
