@@ -208,6 +208,49 @@ TEST(Estimator, SeparatesLinkAndMotorSideFrictionWithTheTorqueSensors) {
   EXPECT_THROW(identify::estimate_arm(*model, wrong, {}), Error);
 }
 
+// Lost measurements, filled in as the robot loop's recorder does (q interpolated, the torques
+// held): the rows the filter mixes them into are left out when the recording marks them, and the
+// fit is then as without the loss. Unmarked, the same fills move the friction (one link-side
+// viscous friction to its bound 0 when written; the check that the fills matter at all).
+TEST(Estimator, LeavesOutTheRowsAboutFilledInSamples) {
+  KnownDriveTrain k;
+  identify::ArmRecording rec = exact_recording(*k.model, k.excitation, 20001, k.B, k.Fv, k.Fc, &k.load);
+  add_exact_sensor(rec, *k.model, k.excitation, k.Fv, k.Fc, VectorX::Zero(7), &k.load);
+  identify::EstimatorOptions rigid;
+  rigid.elastic_drive = false;
+  const identify::ArmEstimate clean = identify::estimate_arm(*k.model, rec, rigid);
+  // 24 gaps of 32 ms (a hold-up of four 8 ms FRI cycles), spread over the 18 s between the trims.
+  rec.filled_in.assign(static_cast<std::size_t>(rec.q.rows()), 0);
+  for (long g = 0; g < 24; ++g) {
+    const long first = 1500 + 710 * g, next = first + 32;
+    for (long s = first; s < next; ++s) {
+      const double w = static_cast<double>(s - first + 1) / static_cast<double>(next - first + 1);
+      rec.q.row(s) = (1 - w) * rec.q.row(first - 1) + w * rec.q.row(next);
+      rec.tau.row(s) = rec.tau.row(first - 1);
+      rec.tau_sensor.row(s) = rec.tau_sensor.row(first - 1);
+      rec.filled_in[static_cast<std::size_t>(s)] = 1;
+    }
+  }
+  const identify::ArmEstimate marked = identify::estimate_arm(*k.model, rec, rigid);
+  identify::ArmRecording unmarked_rec = rec;
+  unmarked_rec.filled_in.clear();
+  const identify::ArmEstimate unmarked = identify::estimate_arm(*k.model, unmarked_rec, rigid);
+  double worst_marked = 0.0, worst_unmarked = 0.0;
+  for (int j = 0; j < 7; ++j) {
+    EXPECT_NEAR(marked.armature.value(j), clean.armature.value(j), 0.02 * k.B(j)) << "joint " << j + 1;
+    EXPECT_NEAR(marked.viscous.value(j), clean.viscous.value(j), 0.02 * k.Fv(j)) << "joint " << j + 1;
+    EXPECT_NEAR(marked.link_viscous.value(j), clean.link_viscous.value(j), 0.02 * k.Fv(j)) << "joint " << j + 1;
+    EXPECT_NEAR(marked.link_coulomb.value(j), clean.link_coulomb.value(j), std::max(0.02 * k.Fc(j), 0.01)) << "joint " << j + 1;
+    worst_marked = std::max(worst_marked, std::abs(marked.link_viscous.value(j) / k.Fv(j) - 1));
+    worst_unmarked = std::max(worst_unmarked, std::abs(unmarked.link_viscous.value(j) / k.Fv(j) - 1));
+  }
+  EXPECT_LT(marked.rows, clean.rows);
+  EXPECT_GT(worst_unmarked, 2.0 * worst_marked) << "the fills did not matter: the test cannot tell the guard's work";
+  // A mark per sample, or none: another length is named.
+  rec.filled_in.resize(100);
+  EXPECT_THROW(identify::estimate_arm(*k.model, rec, rigid), Error);
+}
+
 // The exact torques of an elastic drive train: the rotor leads the link by τ_J / K, so the
 // command holds B (q̈ + τ̈_J / K) beside the link's torque τ_J (which the sensors read); gears
 // 0.3 × the setup's stiffness, no link-side Coulomb friction (its steps would kick the rotor).

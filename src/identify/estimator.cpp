@@ -124,6 +124,21 @@ double velocity_at(const MatrixX& qf, Eigen::Index k, int i, double T) {
   return b > a ? (qf(b, i) - qf(a, i)) / ((b - a) * T) : 0.0;
 }
 
+// Per sample: a filled-in sample lies within `guard` samples of it.
+std::vector<char> near_filled_in(const ArmRecording& rec, Eigen::Index guard) {
+  const auto N = static_cast<Eigen::Index>(rec.q.rows());
+  std::vector<char> near(static_cast<std::size_t>(N), 0);
+  if (rec.filled_in.empty()) return near;
+  if (static_cast<Eigen::Index>(rec.filled_in.size()) != N) {
+    throw Error("identification: the recording marks " + std::to_string(rec.filled_in.size()) + " samples as measured or filled in, it has " +
+                std::to_string(N));
+  }
+  for (Eigen::Index k = 0; k < N; ++k) {
+    if (!rec.filled_in[static_cast<std::size_t>(k)]) continue;
+    for (Eigen::Index j = std::max<Eigen::Index>(k - guard, 0); j <= std::min(k + guard, N - 1); ++j) near[static_cast<std::size_t>(j)] = 1;
+  }
+  return near;
+}
 
 // Holds x_j = fixed_j (where finite) in the normal equations N x = b: the other rows see it as
 // known, its own row says x_j = fixed_j.
@@ -190,6 +205,7 @@ void check_estimator_options(const EstimatorOptions& o) {
   if (!(std::isfinite(o.min_velocity) && o.min_velocity >= 0)) fail("the minimum velocity must be >= 0 rad/s");
   if (o.decimation < 1) fail("the decimation must be >= 1");
   if (!(std::isfinite(o.slow_guard_s) && o.slow_guard_s >= 0)) fail("the guard about slow samples must be >= 0 s");
+  if (!(std::isfinite(o.filled_guard_s) && o.filled_guard_s >= 0)) fail("the guard about filled-in samples must be >= 0 s");
   if (!(std::isfinite(o.trim_s) && o.trim_s >= 0)) fail("the trimmed time must be >= 0 s");
   if (!(std::isfinite(o.min_armature) && o.min_armature > 0)) fail("the smallest rotor inertia must be > 0 kg·m²");
   if (!(o.lag_tie_correlation > 0 && o.lag_tie_correlation <= 1)) fail("the lag's tie correlation must be in (0, 1]");
@@ -325,6 +341,8 @@ ArmEstimate fit_arm(ArmModel& model, const ArmRecording& rec, const EstimatorOpt
     }
   }
 
+  const std::vector<char> near_fill = near_filled_in(rec, static_cast<Eigen::Index>(std::lround(o.filled_guard_s / T)));
+
   // The rotor moves as θ = q + τ_J / K: B θ̈ = B q̈ + (B/K) τ̈_J, from the sensors' torque.
   const bool elastic = !link_side && o.elastic_drive && rec.tau_sensor.size() != 0;
   const MatrixX sf = elastic ? filtfilt_lowpass(rec.tau_sensor, rec.period_s, o.cutoff_hz) : MatrixX();
@@ -369,7 +387,7 @@ ArmEstimate fit_arm(ArmModel& model, const ArmRecording& rec, const EstimatorOpt
       if (elastic) A(r, col.compliance(i)) = (sf(k + 1, i) - 2.0 * sf(k, i) + sf(k - 1, i)) / (T * T);
       if (o.payload) A.row(r).segment(col.load(0), kLoadParameters) = Y.row(i);
       y(r) = lhs(i);
-      used[static_cast<std::size_t>(r)] = std::abs(dq(i)) >= o.min_velocity && !near_slow(k, i);
+      used[static_cast<std::size_t>(r)] = std::abs(dq(i)) >= o.min_velocity && !near_slow(k, i) && !near_fill[static_cast<std::size_t>(k)];
     }
   }
   std::vector<int> per_joint(static_cast<std::size_t>(n), 0);
@@ -378,7 +396,9 @@ ArmEstimate fit_arm(ArmModel& model, const ArmRecording& rec, const EstimatorOpt
   // fitted without it.
   for (Eigen::Index r = 0; r < S * n; ++r) {
     const std::size_t i = static_cast<std::size_t>(joint_of[r]);
-    if (per_joint[i] < 3 * p) used[r] = std::abs(A(r, col.viscous(joint_of[r]))) >= o.min_velocity;
+    if (per_joint[i] < 3 * p) {
+      used[r] = std::abs(A(r, col.viscous(joint_of[r]))) >= o.min_velocity && !near_fill[static_cast<std::size_t>(samples[static_cast<std::size_t>(r / n)])];
+    }
   }
   std::fill(per_joint.begin(), per_joint.end(), 0);
   for (Eigen::Index r = 0; r < S * n; ++r) per_joint[static_cast<std::size_t>(joint_of[r])] += used[r];

@@ -307,6 +307,8 @@ RobotIdentificationRecord ExcitationPlayer::assemble() const {
     out.velocity[i] = dq.middleRows(first + 1, n);
     out.measured_torque[i] = measured.middleRows(first + 1, n);
     rec.tau_sensor = out.measured_torque[i];  // msrJntTrq, read with q
+    rec.filled_in.resize(static_cast<std::size_t>(n));
+    for (long k = 0; k < n; ++k) rec.filled_in[static_cast<std::size_t>(k)] = !a.filled[static_cast<std::size_t>(first + 1 + k)];
   }
   return out;
 }

@@ -41,6 +41,9 @@ struct ArmRecording {
   /// samples x dof, N·m: the joint torque sensors (link side, FRI's msrJntTrq) at t_k, read with
   /// q; empty when not recorded (then only the sum of link- and motor-side friction is found).
   MatrixX tau_sensor;
+  /// Per sample: 1 where it was not measured but filled in (a lost FRI measurement: q
+  /// interpolated, the torques held); empty when every sample was measured.
+  std::vector<char> filled_in;
 };
 
 struct EstimatorOptions {
@@ -52,6 +55,11 @@ struct EstimatorOptions {
   /// spring winding up; with 2.1 N·m of it at B's A6 (issue #27's grid, plant 2) the rotor came
   /// out 31 % low without this, 5 % with it.
   double slow_guard_s = 0.05;
+  /// s: a row is left out when a filled-in sample (ArmRecording::filled_in) lies within this
+  /// time of it. The filter spreads a fill's missing acceleration and held torque over its
+  /// neighbours; three 30 ms hold-ups of the robot in a 20 s pass through FRI moved B's A2
+  /// link-side viscous friction from −5.6 % to −9.5 % and doubled its standard error.
+  double filled_guard_s = 0.1;
   int decimation = 5;          ///< every n-th filtered sample enters the fit
   double trim_s = 1.0;         ///< left out at each end (filter transients; the fades' rest)
   bool payload = true;         ///< estimate the tip load (else φ_L = 0)
