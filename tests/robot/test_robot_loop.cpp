@@ -509,7 +509,7 @@ VectorX excitation_centres(const DualArmSetup& setup) {
 
 // --identify (excitation_player.hpp): hold, move and excitation through step() and record()
 // allocate nothing, rows follow the KRC's sequence counter, and row k pairs msrJntPos of cycle k
-// with the answer to cycle k − 1 plus FRI's gravity torques; a lost measurement is filled in.
+// with the answer to cycle k − 1 plus FRI's gravity torques; a lost measurement is filled in and marked.
 // One pass (no first pass): done once between_passes() (the fitting thread's work) took it.
 TEST(ExcitationPlayer, RecordsByTheSequenceWithoutAllocating) {
   const DualArmSetup setup = load_dual_arm_setup(source_path("models/dual_lwr4.yaml"));
@@ -563,6 +563,9 @@ TEST(ExcitationPlayer, RecordsByTheSequenceWithoutAllocating) {
       EXPECT_NEAR(rec.q(k, 3) - q0(7 * arm + 3), 1e-5 * (first + 1 + k), 1e-6) << "arm " << arm << " row " << k;
       const double answer = first + k == kLost && arm == 1 ? first + k - 1 : first + k;  // the KRC keeps the last answer
       EXPECT_NEAR(rec.tau(k, 3), 0.5 * answer + 2.0, 1e-9) << "arm " << arm << " row " << k;
+      // The fit leaves out the rows about a filled-in sample: only the lost one is marked.
+      ASSERT_EQ(rec.filled_in.size(), static_cast<std::size_t>(rec.q.rows()));
+      EXPECT_EQ(rec.filled_in[static_cast<std::size_t>(k)], arm == 1 && first + 1 + k == kLost) << "arm " << arm << " row " << k;
     }
   }
 }
