@@ -31,7 +31,9 @@ namespace {
 void rotate_about_axis(Matrix3& r, int m, double sign, double v) {
   constexpr int next[] = {1, 2, 0};
   const int i = next[m], j = next[i];
-  const double s = sign * std::sin(v), c = std::cos(v);
+  double s, c;
+  ::sincos(v, &s, &c);  // glibc's: sin and cos as std::sin and std::cos give them, in one call
+  s *= sign;
   const Vector3 ri = r.col(i), rj = r.col(j);
   r.col(i) = ri * c + rj * s;
   r.col(j) = ri * -s + rj * c;
