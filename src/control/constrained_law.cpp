@@ -34,6 +34,30 @@ using ConstMap = Eigen::Map<const Eigen::Matrix<double, R, C>>;
 template <int R, int C>
 using MutableMap = Eigen::Map<Eigen::Matrix<double, R, C>>;
 
+// At a fixed size Ni: X = L⁻¹ a row at a time, X(i, :) = (e_iᵀ − Σ_{k<i} L(i, k) X(k, :)) / L(i, i),
+// and A⁻¹ = Xᵀ X a column at a time, A⁻¹(:, c) = Σ_{k ≥ c} X(k, c) X(k, :)ᵀ, on rows padded to whole
+// 4-wide packets: each step is a vector operation. The sums take the terms in the triangular
+// loops' order (the zeros the padding adds change no bit).
+template <int Ni, class Lower, class Inverse>
+void padded_inverses(const MatrixX& cholesky, const VectorX& reciprocal, Lower& X_out, Inverse& inverse) {
+  constexpr int P = (Ni + 3) / 4 * 4;
+  using Row = Eigen::Matrix<double, 1, P>;
+  const ConstMap<Ni, Ni> L(cholesky.data(), Ni, Ni);
+  Eigen::Matrix<double, P, P, Eigen::RowMajor> X = Eigen::Matrix<double, P, P, Eigen::RowMajor>::Zero();
+  for (int i = 0; i < Ni; ++i) {
+    Row v = Row::Zero();
+    for (int k = 0; k < i; ++k) v -= L(i, k) * X.row(k);
+    v(i) = 1.0;
+    X.row(i) = v * reciprocal(i);
+  }
+  Eigen::Matrix<double, P, P> product = Eigen::Matrix<double, P, P>::Zero();
+  for (int k = 0; k < Ni; ++k) {
+    for (int c = 0; c <= k; ++c) product.col(c) += X(k, c) * X.row(k).transpose();
+  }
+  X_out = X.template topLeftCorner<Ni, Ni>();
+  inverse = product.template topLeftCorner<Ni, Ni>();
+}
+
 // One arm's blocks from the Cholesky factor L of its inertia that the operational space computed
 // (lower triangle of `cholesky`, 1 / diag(L) in `reciprocal`): L⁻¹, A⁻¹ = L⁻ᵀ L⁻¹ and
 // J_i A⁻¹ = (J_i L⁻ᵀ) L⁻¹ from the half-solved Jacobian. Ni: the arm's size if fixed (7), else
@@ -43,23 +67,27 @@ template <int Ni>
 void arm_blocks(const MatrixX& cholesky, const VectorX& reciprocal, const Matrix6X& half_solved_j, int offset,
                 ConstraintData& data) {
   const int n = Ni == Eigen::Dynamic ? static_cast<int>(cholesky.rows()) : Ni;  // fixed: the loops unroll
-  const ConstMap<Ni, Ni> L(cholesky.data(), n, n);
-  // X = L⁻¹, lower (its upper triangle stays the constructor's zeros: nothing reads it)
   Eigen::Block<MatrixX, Ni, Ni> X(data.inverse_cholesky, offset, offset, n, n);
-  for (int c = 0; c < n; ++c) {
-    X(c, c) = reciprocal(c);
-    for (int i = c + 1; i < n; ++i) {
-      double v = 0.0;
-      for (int k = c; k < i; ++k) v -= L(i, k) * X(k, c);
-      X(i, c) = v * reciprocal(i);
-    }
-  }
   Eigen::Block<MatrixX, Ni, Ni> inverse(data.inverse_inertia, offset, offset, n, n);
-  for (int c = 0; c < n; ++c) {  // (Xᵀ X)(r, c) = Σ_{k ≥ max(r, c)} X(k, r) X(k, c)
-    for (int r = c; r < n; ++r) {
-      double v = 0.0;
-      for (int k = r; k < n; ++k) v += X(k, r) * X(k, c);
-      inverse(r, c) = inverse(c, r) = v;
+  if constexpr (Ni != Eigen::Dynamic) {
+    padded_inverses<Ni>(cholesky, reciprocal, X, inverse);
+  } else {
+    const ConstMap<Ni, Ni> L(cholesky.data(), n, n);
+    // X = L⁻¹, lower (its upper triangle stays the constructor's zeros: nothing reads it)
+    for (int c = 0; c < n; ++c) {
+      X(c, c) = reciprocal(c);
+      for (int i = c + 1; i < n; ++i) {
+        double v = 0.0;
+        for (int k = c; k < i; ++k) v -= L(i, k) * X(k, c);
+        X(i, c) = v * reciprocal(i);
+      }
+    }
+    for (int c = 0; c < n; ++c) {  // (Xᵀ X)(r, c) = Σ_{k ≥ max(r, c)} X(k, r) X(k, c)
+      for (int r = c; r < n; ++r) {
+        double v = 0.0;
+        for (int k = r; k < n; ++k) v += X(k, r) * X(k, c);
+        inverse(r, c) = inverse(c, r) = v;
+      }
     }
   }
   const ConstMap<6, Ni> Z(half_solved_j.data(), 6, n);
@@ -107,17 +135,17 @@ void objective(const Matrix6& S, ConstraintData& data) {
 // factorises H itself.
 // X = L⁻¹ of a 6 x 6 lower triangular L (plain loops: Eigen's triangular kernels allocate at
 // run time sizes and are made for large blocks).
+// A row at a time on rows padded to 8 (whole 4-wide packets), as padded_inverses() does.
 Matrix6 lower_inverse(const Matrix6& L) {
-  Matrix6 X = Matrix6::Zero();
-  for (int c = 0; c < 6; ++c) {
-    X(c, c) = 1.0 / L(c, c);
-    for (int i = c + 1; i < 6; ++i) {
-      double v = 0.0;
-      for (int k = c; k < i; ++k) v -= L(i, k) * X(k, c);
-      X(i, c) = v / L(i, i);
-    }
+  using Row = Eigen::Matrix<double, 1, 8>;
+  Eigen::Matrix<double, 8, 8, Eigen::RowMajor> X = Eigen::Matrix<double, 8, 8, Eigen::RowMajor>::Zero();
+  for (int i = 0; i < 6; ++i) {
+    Row v = Row::Zero();
+    for (int k = 0; k < i; ++k) v -= L(i, k) * X.row(k);
+    v(i) = 1.0;
+    X.row(i) = v / L(i, i);
   }
-  return X;
+  return X.topLeftCorner<6, 6>();
 }
 
 template <int Ni>
