@@ -120,8 +120,10 @@ void objective(const Matrix6& S, ConstraintData& data) {
   W.noalias() = T.transpose().lazyProduct(S);
   MutableMap<N, N> H(data.problem.H.data(), n, n);
   const ConstMap<N, N> inverse(data.inverse_inertia.data(), n, n);
-  for (int c = 0; c < n; ++c) {
-    for (int r = c; r < n; ++r) H(r, c) = H(c, r) = W.row(r).dot(T.col(c)) + inverse(r, c);
+  for (int c = 0; c < n; ++c) {  // a column at a time (vector operations), its upper part mirrored
+    H.col(c).noalias() = W.lazyProduct(T.col(c));
+    H.col(c) += inverse.col(c);
+    for (int r = 0; r < c; ++r) H(r, c) = H(c, r);
   }
 }
 
