@@ -528,7 +528,17 @@ void drop_row(std::size_t k, int row, qp::Problem& p, ArmDistanceData& d) {
 
 // The nearest pair's distance from `nearest`, that of the pairs whose distance is known: the
 // closest points of each pair left at known 0 whose spheres could come nearer than the nearest found.
+// With no distance known yet (the arms apart), the pair whose spheres come nearest goes first:
+// the others' spheres then mostly stay beyond it.
 void exact_min_distance(const ArmGeometry& g, ArmDistanceData& d, double nearest) {
+  if (nearest == kInf && !d.pairs.empty()) {
+    std::size_t first = 0;
+    for (std::size_t k = 1; k < d.pairs.size(); ++k) {
+      if (d.distance_bound(static_cast<Eigen::Index>(k)) < d.distance_bound(static_cast<Eigen::Index>(first))) first = k;
+    }
+    if (d.known[first] == 0) pair_points(g, first, d);
+    nearest = d.distance(static_cast<Eigen::Index>(first));
+  }
   for (std::size_t k = 0; k < d.pairs.size(); ++k) {
     if (d.known[k] > 0 || d.distance_bound(static_cast<Eigen::Index>(k)) > nearest) continue;
     pair_points(g, k, d);
