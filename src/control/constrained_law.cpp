@@ -20,13 +20,16 @@ constexpr double kInf = std::numeric_limits<double>::infinity();
 // deceleration `decel` from there (Del Prete, "Joint position and velocity bounds in discrete-time
 // acceleration/torque control of robot manipulators", IEEE RA-L 2018, in its simplest form):
 // with v⁺ = v + q̈ dt and q⁺ = q + (v + v⁺) dt / 2, require q⁺ ≤ limit and v⁺² ≤ 2 a (limit − q⁺).
-double acceleration_towards_limit(double room, double velocity, double dt, double decel) {
-  const double next_sample = 2.0 * (room - velocity * dt) / (dt * dt);
-  if (!std::isfinite(decel)) return next_sample;
+// For every joint at once (array operations, as vector instructions: a square root and two
+// divisions per joint and side); `c` and `next` are scratch of the joints' size.
+template <class Room, class Velocity, class Decel, class Out, class Scratch>
+void accelerations_towards_limits(const Room& room, const Velocity& velocity, double dt, const Decel& decel, Out&& out,
+                                  Scratch&& c, Scratch&& next) {
+  out = 2.0 * (room - velocity * dt) / (dt * dt);
   // v⁺² + a dt v⁺ − 2a (room − v dt / 2) ≤ 0
-  const double c = std::max(room - 0.5 * velocity * dt, 0.0);
-  const double v_next = 0.5 * (-decel * dt + std::sqrt(decel * decel * dt * dt + 8.0 * decel * c));
-  return std::min(next_sample, (v_next - velocity) / dt);
+  c = (room - 0.5 * velocity * dt).max(0.0);
+  next = 0.5 * (-decel * dt + (decel * decel * dt * dt + 8.0 * decel * c).sqrt());
+  out = decel.isFinite().select(out.min((next - velocity) / dt), out);
 }
 
 template <int R, int C>
@@ -233,7 +236,8 @@ ConstraintData::ConstraintData(const ConstraintConfig& config, int dof_A, int do
       tau_previous(VectorX::Constant(dof_A + dof_B, std::numeric_limits<double>::quiet_NaN())),
       previous_acceleration(VectorX::Zero(dof_A + dof_B)),
       q_ahead(VectorX::Zero(dof_A + dof_B)),
-      dq_ahead(VectorX::Zero(dof_A + dof_B)) {
+      dq_ahead(VectorX::Zero(dof_A + dof_B)),
+      joint_scratch(Eigen::ArrayXXd::Zero(dof_A + dof_B, 6)) {
   if (config.arm_distance) arm_distance = ArmDistanceData(config.geometry, config.arm_distance_pairs);
   contact_torque = VectorX::Zero(dof_A + dof_B);
   external_torque = VectorX::Zero(dof_A + dof_B);
@@ -312,27 +316,30 @@ void joint_rows(const ConstraintConfig& c, double dt, const VectorX& torque_limi
   // A⁻¹'s diagonal blocks (the rest of these rows stays the constructor's zeros).
   p.A.topLeftCorner(nA, nA) = data.inverse_inertia.topLeftCorner(nA, nA);
   p.A.block(nA, nA, nB, nB) = data.inverse_inertia.bottomRightCorner(nB, nB);
-  for (Eigen::Index i = 0; i < n; ++i) {
-    double lo = -kInf, hi = kInf;
-    if (c.joint_position) {
-      double decel = kInf;
-      if (torque_limit.size() == n) {
-        const double spare = std::max(torque_limit(i) - std::abs(data.drift(i)), 0.05 * torque_limit(i));
-        decel = c.deceleration_share * spare * data.inverse_inertia(i, i);
-      }
-      const double up = c.joint_upper(i) - c.margin_rad - q(i);
-      const double down = q(i) - (c.joint_lower(i) + c.margin_rad);
-      hi = acceleration_towards_limit(up, dq(i), dt, decel);
-      lo = -acceleration_towards_limit(down, -dq(i), dt, decel);
+  auto lo = data.joint_scratch.col(0), hi = data.joint_scratch.col(1), decel = data.joint_scratch.col(2),
+       room = data.joint_scratch.col(3), a = data.joint_scratch.col(4), b = data.joint_scratch.col(5);
+  lo.setConstant(-kInf);
+  hi.setConstant(kInf);
+  if (c.joint_position) {
+    if (torque_limit.size() == n) {
+      const auto limit = torque_limit.array();
+      decel = c.deceleration_share * (limit - data.drift.array().abs()).max(0.05 * limit) * data.inverse_inertia.diagonal().array();
+    } else {
+      decel.setConstant(kInf);
     }
-    if (c.joint_velocity) {
-      const double v = c.velocity_fraction * c.joint_velocity_limit(i);
-      hi = std::min(hi, (v - dq(i)) / dt);
-      lo = std::max(lo, (-v - dq(i)) / dt);
-    }
-    p.lower(i) = lo - data.free_acceleration(i);
-    p.upper(i) = hi - data.free_acceleration(i);
+    room = (c.joint_upper.array() - c.margin_rad) - q.array();
+    accelerations_towards_limits(room, dq.array(), dt, decel, hi, a, b);
+    room = q.array() - (c.joint_lower.array() + c.margin_rad);  // towards the lower limit at −q̇
+    accelerations_towards_limits(room, -dq.array(), dt, decel, lo, a, b);
+    lo = -lo;
   }
+  if (c.joint_velocity) {
+    const auto v = c.velocity_fraction * c.joint_velocity_limit.array();
+    hi = hi.min((v - dq.array()) / dt);
+    lo = lo.max((-v - dq.array()) / dt);
+  }
+  p.lower.head(n) = lo.matrix() - data.free_acceleration;
+  p.upper.head(n) = hi.matrix() - data.free_acceleration;
 }
 
 }  // namespace

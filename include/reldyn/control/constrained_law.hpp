@@ -93,6 +93,7 @@ struct ConstraintData {
   VectorX tau_previous;         ///< the last cycle's constrained torque (latency_cycles)
   VectorX previous_acceleration;  ///< scratch: q̈ under tau_previous
   VectorX q_ahead, dq_ahead;    ///< the state the bounds are taken from
+  Eigen::ArrayXXd joint_scratch;  ///< dof x 6: the joint rows' bounds, computed for every joint at once
   ArmDistanceData arm_distance; ///< the distance rows (config.arm_distance)
   /// J_Rᵀ f_R of the measured contact, which the distance rows count (caller sets it each cycle;
   /// with config.external_torque the law moves it into drift and clears it).
