@@ -68,13 +68,18 @@ py::dict solve(const MatrixXd& H, const VectorXd& g, const std::optional<MatrixX
   settings.max_iterations = max_iterations;
   qp::Solver solver(qp::Sizes{n, me, m}, settings);
   std::vector<int> iterations;
-  for (int k = 0; k < std::max(repeat, 1); ++k)
-    iterations.push_back((inverse_factor ? solver.solve(p, *inverse_factor) : solver.solve(p)).iterations);
+  std::vector<bool> reused;
+  for (int k = 0; k < std::max(repeat, 1); ++k) {
+    const qp::Result& r = inverse_factor ? solver.solve(p, *inverse_factor) : solver.solve(p);
+    iterations.push_back(r.iterations);
+    reused.push_back(r.reused);
+  }
   const qp::Result& r = solver.result();
   py::dict out;
   out["x"] = r.x;
   out["status"] = qp::status_name(r.status);
   out["iterations"] = iterations;
+  out["reused"] = reused;
   out["active"] = std::vector<int>(solver.active_set(), solver.active_set() + r.active);
   out["objective"] = r.objective;
   out["violation"] = r.violation;
@@ -91,9 +96,11 @@ void bind_qp(py::module_& m) {
         py::arg("repeat") = 1, py::arg("inverse_factor") = py::none(),
         R"(Solves min ½xᵀHx + gᵀx s.t. A_eq x = b_eq, lower ≤ A x ≤ upper, x_lower ≤ x ≤ x_upper with the
 controller's dense Goldfarb–Idnani solver (docs/constraints.md). Missing sides are ±inf. repeat > 1
-solves again with the last active set as warm start (iterations lists each solve's count).
-inverse_factor: any F with F Fᵀ = H⁻¹, which the solver then starts from instead of factorising H.
-Returns {x, status, iterations, active (one-sided ids), objective, violation}; status is
+solves the same problem again, each time from the last solution's active set (iterations and
+reused list each solve's dual steps and whether that set, reused, solved it).
+inverse_factor: any F with F Fᵀ = H⁻¹, which the solver then starts from instead of factorising H;
+only with it is the last active set reused outright (without it, it orders the constraints' adds).
+Returns {x, status, iterations, reused, active (one-sided ids), objective, violation}; status is
 "optimal", "least_violation" (rows infeasible: the elastic problem's minimiser, weight
 elastic_weight × mean diag H), "infeasible", "max_iterations" or "invalid".)");
 }

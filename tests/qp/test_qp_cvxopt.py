@@ -101,6 +101,18 @@ def test_warm_start_same_solution_fewer_iterations():
     np.testing.assert_allclose(twice["x"], once["x"], atol=1e-12)
     assert len(once["active"]) >= 3
     assert twice["iterations"][1] <= twice["iterations"][0]
+    assert twice["reused"] == [False, False]  # without a factor the last set only orders the adds
+
+
+def test_a_given_factor_reuses_the_last_active_set():
+    rng = np.random.default_rng(7)
+    p = random_problem(rng, 14, 40, 0)
+    once = reldyn.solve_qp(**p)
+    twice = reldyn.solve_qp(**p, repeat=2, inverse_factor=inverse_factor(rng, p["H"]))
+    assert once["status"] == twice["status"] == "optimal" and len(once["active"]) >= 3
+    assert twice["reused"] == [False, True] and twice["iterations"][1] == 0
+    np.testing.assert_allclose(twice["x"], once["x"], atol=1e-9)
+    assert sorted(twice["active"]) == sorted(once["active"])
 
 
 def test_duplicate_and_dependent_rows():
