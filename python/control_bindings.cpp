@@ -313,8 +313,9 @@ singularity="none".)doc")
         out["active_max"] = k.active_max;
         out["iterations_max"] = k.iterations_max;
         out["tau_unconstrained"] = k.tau_unconstrained;
-        // The cycle's QP in the torque change (docs/constraints.md) and its solution.
-        const qp::Problem& p = k.problem;
+        // The cycle's QP in the torque change (docs/constraints.md), its objective whole, and its solution.
+        qp::Problem p = k.problem;
+        p.H = objective_matrix(k);
         out["problem"] = py::dict(py::arg("H") = p.H, py::arg("g") = p.g, py::arg("A") = p.A, py::arg("lower") = p.lower,
                                   py::arg("upper") = p.upper, py::arg("x_lower") = p.x_lower, py::arg("x_upper") = p.x_upper);
         out["solution"] = k.solver.result().x;

@@ -91,22 +91,28 @@ TEST(ConstrainedLaw, ObjectiveFactorInvertsTheObjective) {
         ASSERT_TRUE(k.has_objective_factor) << "regular states: the factor is always there";
         const MatrixX& F = k.objective_factor;
         // Fᵀ H F = I is F Fᵀ = H⁻¹ in H's own metric (H's condition number is up to 4e7 here).
-        const MatrixX identity = F.transpose() * k.problem.H * F;
+        // The cycle writes only H's diagonal (the solver reads no more with F given).
+        const MatrixX H = objective_matrix(k);
+        EXPECT_LE((k.problem.H.diagonal() - H.diagonal()).cwiseAbs().maxCoeff(), 1e-12 * H.diagonal().cwiseAbs().maxCoeff());
+        EXPECT_EQ((k.problem.H - MatrixX(k.problem.H.diagonal().asDiagonal())).cwiseAbs().maxCoeff(), 0.0);
+        qp::Problem whole = k.problem;
+        whole.H = H;
+        const MatrixX identity = F.transpose() * H * F;
         EXPECT_LE((identity - MatrixX::Identity(14, 14)).cwiseAbs().maxCoeff(), 1e-9)
             << "weight " << weight << ", handling " << static_cast<int>(handling);
         regularised += law.data().relative.op.regularised;
         if (k.active == 0) continue;
         // The last QP of the cycle solved from the solver's own factorisation of H: the same
         // torques, objective and feasibility.
-        qp::Solver own(k.problem.sizes());
-        const qp::Result& r = own.solve(k.problem);
+        qp::Solver own(whole.sizes());
+        const qp::Result& r = own.solve(whole);
         const qp::Result& ours = k.solver.result();
         ASSERT_EQ(r.status, k.status);
         EXPECT_TRUE(std::isnan(ours.objective)) << "the law's solver does not evaluate";
-        EXPECT_NEAR(qp::objective(k.problem, ours.x), r.objective, 1e-9 * (1.0 + std::abs(r.objective)));
+        EXPECT_NEAR(qp::objective(whole, ours.x), r.objective, 1e-9 * (1.0 + std::abs(r.objective)));
         // A least-violation solution's violation is defined to the solver's tolerance, which is
         // relative to the bounds (qp::Settings::tolerance).
-        EXPECT_LE(qp::violation(k.problem, ours.x), r.violation + 1e-9 * (1.0 + r.violation));
+        EXPECT_LE(qp::violation(whole, ours.x), r.violation + 1e-9 * (1.0 + r.violation));
         const VectorX tau_own = k.tau_unconstrained + r.x;
         EXPECT_LE((tau_own - tau).cwiseAbs().maxCoeff(), 1e-7 * (1.0 + tau.cwiseAbs().maxCoeff()))
             << "weight " << weight << ", " << qp::status_name(r.status);
@@ -363,9 +369,10 @@ TEST(ConstrainedLaw, TaskMetricWeighsTheHybridAxesApart) {
     EXPECT_GE(Eigen::SelfAdjointEigenSolver<Matrix6>(0.5 * (S + S.transpose())).eigenvalues().minCoeff(),
               -1e-9 * S.norm());
     const ConstraintData& h = heavy.data().constraints;
-    const Eigen::Index n = h.problem.H.rows();
-    EXPECT_GE(Eigen::SelfAdjointEigenSolver<MatrixX>(h.problem.H - h.inverse_inertia).eigenvalues().minCoeff(),
-              -1e-9 * h.problem.H.norm()) << "H >= A^-1";
+    const MatrixX H = objective_matrix(h);
+    const Eigen::Index n = H.rows();
+    EXPECT_GE(Eigen::SelfAdjointEigenSolver<MatrixX>(H - h.inverse_inertia).eigenvalues().minCoeff(), -1e-9 * H.norm())
+        << "H >= A^-1";
     if (light.data().constraints.status != qp::Status::optimal || h.status != qp::Status::optimal || n == 0) continue;
     ++compared;
     EXPECT_LE(force_cost(heavy), force_cost(light) * (1.0 + 1e-6) + 1e-12);

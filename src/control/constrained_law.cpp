@@ -113,8 +113,9 @@ void task_metric(const ConstraintConfig& c, const Matrix6& motion_axes, const Ma
   S.noalias() = D * task_inertia * D;
 }
 
-// H = A⁻¹ + (J A⁻¹)ᵀ S (J A⁻¹), both triangles (the Python binding gives H to cvxopt).
-// Coefficient-wise products: at these sizes Eigen's blocked kernels cost more than the sums.
+// H = A⁻¹ + (J A⁻¹)ᵀ S (J A⁻¹), both triangles: the objective the solver factorises itself when
+// the factor F is not there. Coefficient-wise products: at these sizes Eigen's blocked kernels
+// cost more than the sums.
 template <int N>
 void objective(const Matrix6& S, ConstraintData& data) {
   const int n = N == Eigen::Dynamic ? static_cast<int>(data.task_map.cols()) : N;
@@ -127,6 +128,20 @@ void objective(const Matrix6& S, ConstraintData& data) {
     H.col(c).noalias() = W.lazyProduct(T.col(c));
     H.col(c) += inverse.col(c);
     for (int r = 0; r < c; ++r) H(r, c) = H(c, r);
+  }
+}
+
+// H's diagonal alone, the rest zero: with the factor F given, the solver reads no more of H (the
+// elastic phase's weights); objective_matrix() gives the whole.
+template <int N>
+void objective_diagonal(const Matrix6& S, ConstraintData& data) {
+  const int n = N == Eigen::Dynamic ? static_cast<int>(data.task_map.cols()) : N;
+  const ConstMap<6, N> T(data.task_map.data(), 6, n);
+  MutableMap<N, N> H(data.problem.H.data(), n, n);
+  H.setZero();
+  for (int c = 0; c < n; ++c) {
+    const Vector6 st = S.lazyProduct(T.col(c));
+    H(c, c) = T.col(c).dot(st) + data.inverse_inertia(c, c);
   }
 }
 
@@ -192,14 +207,24 @@ bool objective_factor(const MatrixX& cholesky_A, const MatrixX& cholesky_B, cons
 
 namespace {
 
+// The objective of the cycle: the factor F, and H whole only where F is not there.
+template <int Ni, int N>
+void objective_and_factor(const RelativeData& relative, ConstraintData& data) {
+  data.has_objective_factor = objective_factor<Ni>(relative.cholesky_A, relative.cholesky_B, relative.half_solved_j_A,
+                                                   relative.half_solved_j_B, relative.op.jacobian, data);
+  if (data.has_objective_factor) {
+    objective_diagonal<N>(data.task_metric, data);
+  } else {
+    objective<N>(data.task_metric, data);
+  }
+}
+
 // The 7 + 7 arms' blocks, objective and factor in one kernel (RELDYN_KERNEL: flattened, and cloned
 // for the CPUs with FMA).
 RELDYN_KERNEL void objective_blocks_7(const RelativeData& relative, ConstraintData& data) {
   arm_blocks<7>(relative.cholesky_A, relative.cholesky_reciprocal_A, relative.half_solved_j_A, 0, data);
   arm_blocks<7>(relative.cholesky_B, relative.cholesky_reciprocal_B, relative.half_solved_j_B, 7, data);
-  objective<14>(data.task_metric, data);
-  data.has_objective_factor = objective_factor<7>(relative.cholesky_A, relative.cholesky_B, relative.half_solved_j_A,
-                                                   relative.half_solved_j_B, relative.op.jacobian, data);
+  objective_and_factor<7, 14>(relative, data);
 }
 
 std::vector<std::array<int, 2>> distance_pairs(const ConstraintConfig& c) {
@@ -358,10 +383,7 @@ void constrain_torques(const ConstraintConfig& c, double rate_hz, const VectorX&
   } else {
     arm_blocks<Eigen::Dynamic>(relative.cholesky_A, relative.cholesky_reciprocal_A, relative.half_solved_j_A, 0, data);
     arm_blocks<Eigen::Dynamic>(relative.cholesky_B, relative.cholesky_reciprocal_B, relative.half_solved_j_B, nA, data);
-    objective<Eigen::Dynamic>(data.task_metric, data);
-    data.has_objective_factor =
-        objective_factor<Eigen::Dynamic>(relative.cholesky_A, relative.cholesky_B, relative.half_solved_j_A,
-                                         relative.half_solved_j_B, relative.op.jacobian, data);
+    objective_and_factor<Eigen::Dynamic, Eigen::Dynamic>(relative, data);
   }
   data.drift.head(nA) = arm_A.coriolis + arm_A.gravity;
   data.drift.tail(nB) = arm_B.coriolis + arm_B.gravity;
@@ -440,6 +462,17 @@ void constrain_torques(const ConstraintConfig& c, double rate_hz, const VectorX&
   if (data.infeasible) ++data.infeasible_cycles;
   data.active_max = std::max(data.active_max, data.active);
   data.iterations_max = std::max(data.iterations_max, data.iterations);
+}
+
+MatrixX objective_matrix(const ConstraintData& data) {
+  const Eigen::Index n = data.task_map.cols();
+  if (data.inverse_inertia.rows() != n || data.problem.H.rows() != n) {
+    throw Error("objective_matrix: the constraint data is not sized for " + std::to_string(n) + " joints");
+  }
+  if (!data.has_objective_factor) return data.problem.H;  // the cycle formed it whole
+  const Matrix6X weighted = data.task_metric * data.task_map;
+  MatrixX H = data.task_map.transpose() * weighted + data.inverse_inertia;
+  return 0.5 * (H + H.transpose());  // symmetric to the bit, as the cycle's own
 }
 
 }  // namespace reldyn

@@ -77,6 +77,7 @@ struct ConstraintData {
   ConstraintData() = default;
   ConstraintData(const ConstraintConfig& config, int dof_A, int dof_B);
 
+  /// The cycle's QP; its H is only H's diagonal when has_objective_factor (objective_matrix()).
   qp::Problem problem{qp::Sizes{1, 0, 0}};
   qp::Solver solver{qp::Sizes{1, 0, 0}};
   int first_extra_row = 0;      ///< the joint rows' count: rows appended from here on are other limits'
@@ -129,5 +130,10 @@ void check_constraint_config(const ConstraintConfig& config, const VectorX& torq
 
 /// Clears the counters.
 void reset_constraints(ConstraintData& data);
+
+/// The last cycle's objective H = A⁻¹ + (J A⁻¹)ᵀ S (J A⁻¹), whole. With the factor F given
+/// (has_objective_factor) the cycle writes only H's diagonal into problem.H, the rest zero: the
+/// solver reads no more of it; this forms the rest (allocating: not for the cycle).
+MatrixX objective_matrix(const ConstraintData& data);
 
 }  // namespace reldyn
