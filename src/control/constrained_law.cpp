@@ -63,9 +63,9 @@ void padded_inverses(const MatrixX& cholesky, const VectorX& reciprocal, Lower& 
 
 // One arm's blocks from the Cholesky factor L of its inertia that the operational space computed
 // (lower triangle of `cholesky`, 1 / diag(L) in `reciprocal`): L⁻¹, A⁻¹ = L⁻ᵀ L⁻¹ and
-// J_i A⁻¹ = (J_i L⁻ᵀ) L⁻¹ from the half-solved Jacobian. Ni: the arm's size if fixed (7), else
-// Dynamic. Plain loops over the triangles: Eigen's triangular kernels are made for large blocks
-// and took most of this function's time at 7 x 7.
+// J_i A⁻¹ = (J_i L⁻ᵀ) L⁻¹ from the half-solved Jacobian. Ni: the arm's size if fixed (7: padded
+// rows, padded_inverses()), else Dynamic (plain loops over the triangles). Eigen's triangular
+// kernels are made for large blocks and took most of this function's time at 7 x 7.
 template <int Ni>
 void arm_blocks(const MatrixX& cholesky, const VectorX& reciprocal, const Matrix6X& half_solved_j, int offset,
                 ConstraintData& data) {
@@ -153,9 +153,8 @@ void objective_diagonal(const Matrix6& S, ConstraintData& data) {
 // M = R⁻¹ (C − I) R⁻ᵀ (L Zᵀ = Jᵀ). Holds for any symmetric S with H positive definite (then
 // I + K is). False where Z Zᵀ or I + K is not numerically positive definite: the solver then
 // factorises H itself.
-// X = L⁻¹ of a 6 x 6 lower triangular L (plain loops: Eigen's triangular kernels allocate at
-// run time sizes and are made for large blocks).
-// A row at a time on rows padded to 8 (whole 4-wide packets), as padded_inverses() does.
+// X = L⁻¹ of a 6 x 6 lower triangular L, a row at a time on rows padded to 8 as padded_inverses()
+// does (Eigen's triangular kernels allocate at run time sizes and are made for large blocks).
 Matrix6 lower_inverse(const Matrix6& L) {
   using Row = Eigen::Matrix<double, 1, 8>;
   Eigen::Matrix<double, 8, 8, Eigen::RowMajor> X = Eigen::Matrix<double, 8, 8, Eigen::RowMajor>::Zero();
@@ -189,7 +188,7 @@ bool objective_factor(const MatrixX& cholesky_A, const MatrixX& cholesky_B, cons
   c_minus_identity.diagonal().array() -= 1.0;
   const Matrix6 Lg_inverse = lower_inverse(Lg);  // R⁻¹ = Lg⁻ᵀ
   const Matrix6 M = Lg_inverse.transpose().lazyProduct(c_minus_identity.lazyProduct(Lg_inverse).eval());
-  MutableMap<N, 6> W(data.weighted_task.data(), nA + nB, 6);  // Jᵀ M (the objective is done with it)
+  MutableMap<N, 6> W(data.weighted_task.data(), nA + nB, 6);  // Jᵀ M (scratch: H formed whole writes its own)
   W.noalias() = ConstMap<6, N>(jacobian.data(), 6, nA + nB).transpose().lazyProduct(M);
   MutableMap<N, N> F(data.objective_factor.data(), nA + nB, nA + nB);
   F.leftCols(nA).noalias() = W.lazyProduct(z_A);
@@ -348,7 +347,8 @@ void joint_rows(const ConstraintConfig& c, double dt, const VectorX& torque_limi
   if (c.joint_position) {
     if (torque_limit.size() == n) {
       const auto limit = torque_limit.array();
-      decel = c.deceleration_share * (limit - data.drift.array().abs()).max(0.05 * limit) * data.inverse_inertia.diagonal().array();
+      const auto spare = (limit - data.drift.array().abs()).max(0.05 * limit);
+      decel = c.deceleration_share * spare * data.inverse_inertia.diagonal().array();
     } else {
       decel.setConstant(kInf);
     }

@@ -130,12 +130,13 @@ std::vector<char> near_filled_in(const ArmRecording& rec, Eigen::Index guard) {
   std::vector<char> near(static_cast<std::size_t>(N), 0);
   if (rec.filled_in.empty()) return near;
   if (static_cast<Eigen::Index>(rec.filled_in.size()) != N) {
-    throw Error("identification: the recording marks " + std::to_string(rec.filled_in.size()) + " samples as measured or filled in, it has " +
-                std::to_string(N));
+    throw Error("identification: the recording marks " + std::to_string(rec.filled_in.size()) +
+                " samples as measured or filled in, it has " + std::to_string(N));
   }
   for (Eigen::Index k = 0; k < N; ++k) {
     if (!rec.filled_in[static_cast<std::size_t>(k)]) continue;
-    for (Eigen::Index j = std::max<Eigen::Index>(k - guard, 0); j <= std::min(k + guard, N - 1); ++j) near[static_cast<std::size_t>(j)] = 1;
+    const Eigen::Index from = std::max<Eigen::Index>(k - guard, 0), to = std::min(k + guard, N - 1);
+    std::fill(near.begin() + from, near.begin() + to + 1, 1);
   }
   return near;
 }
@@ -387,7 +388,8 @@ ArmEstimate fit_arm(ArmModel& model, const ArmRecording& rec, const EstimatorOpt
       if (elastic) A(r, col.compliance(i)) = (sf(k + 1, i) - 2.0 * sf(k, i) + sf(k - 1, i)) / (T * T);
       if (o.payload) A.row(r).segment(col.load(0), kLoadParameters) = Y.row(i);
       y(r) = lhs(i);
-      used[static_cast<std::size_t>(r)] = std::abs(dq(i)) >= o.min_velocity && !near_slow(k, i) && !near_fill[static_cast<std::size_t>(k)];
+      used[static_cast<std::size_t>(r)] =
+          std::abs(dq(i)) >= o.min_velocity && !near_slow(k, i) && !near_fill[static_cast<std::size_t>(k)];
     }
   }
   std::vector<int> per_joint(static_cast<std::size_t>(n), 0);
@@ -397,7 +399,8 @@ ArmEstimate fit_arm(ArmModel& model, const ArmRecording& rec, const EstimatorOpt
   for (Eigen::Index r = 0; r < S * n; ++r) {
     const std::size_t i = static_cast<std::size_t>(joint_of[r]);
     if (per_joint[i] < 3 * p) {
-      used[r] = std::abs(A(r, col.viscous(joint_of[r]))) >= o.min_velocity && !near_fill[static_cast<std::size_t>(samples[static_cast<std::size_t>(r / n)])];
+      const std::size_t k = static_cast<std::size_t>(samples[static_cast<std::size_t>(r / n)]);
+      used[r] = std::abs(A(r, col.viscous(joint_of[r]))) >= o.min_velocity && !near_fill[k];
     }
   }
   std::fill(per_joint.begin(), per_joint.end(), 0);

@@ -85,7 +85,7 @@ struct ConstraintData {
   MatrixX inverse_inertia;      ///< A⁻¹ = blkdiag(A_A⁻¹, A_B⁻¹)
   Matrix6X task_map;            ///< J A⁻¹
   Matrix6 task_metric;          ///< S of H = A⁻¹ + (J A⁻¹)ᵀ S (J A⁻¹)
-  MatrixX6 weighted_task;       ///< (J A⁻¹)ᵀ S
+  MatrixX6 weighted_task;       ///< scratch: Jᵀ M of the factor, or (J A⁻¹)ᵀ S where H is formed whole
   MatrixX objective_factor;     ///< F with F Fᵀ = H⁻¹, from the arms' factors (the solver starts from it)
   bool has_objective_factor = false;  ///< false: J near rank loss, the solver factorises H
   VectorX drift;                ///< h + g + friction compensated

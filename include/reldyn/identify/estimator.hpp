@@ -56,9 +56,8 @@ struct EstimatorOptions {
   /// out 31 % low without this, 5 % with it.
   double slow_guard_s = 0.05;
   /// s: a row is left out when a filled-in sample (ArmRecording::filled_in) lies within this
-  /// time of it. The filter spreads a fill's missing acceleration and held torque over its
-  /// neighbours; three 30 ms hold-ups of the robot in a 20 s pass through FRI moved B's A2
-  /// link-side viscous friction from −5.6 % to −9.5 % and doubled its standard error.
+  /// time of it: the filter spreads a fill's missing acceleration and held torques over its
+  /// neighbours (docs/identification.md).
   double filled_guard_s = 0.1;
   int decimation = 5;          ///< every n-th filtered sample enters the fit
   double trim_s = 1.0;         ///< left out at each end (filter transients; the fades' rest)
