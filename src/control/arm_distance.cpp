@@ -277,7 +277,7 @@ void arm_distance_rows(const ArmGeometry& g, double min_m, double omega, const E
                        const VectorX& free_acceleration, const VectorX& contact_torque, int row, qp::Problem& p,
                        ArmDistanceData& d) {
   arm_distances(g, q, d);
-  d.free_acceleration.noalias() = inverse_inertia * contact_torque;
+  block_product(inverse_inertia, g.chains[0].dof, contact_torque, d.free_acceleration);
   d.free_acceleration = free_acceleration - d.free_acceleration;
   const Eigen::Index pairs = static_cast<Eigen::Index>(d.pairs.size());
   p.A.middleRows(row, pairs).noalias() = d.gradient * inverse_inertia;

@@ -113,17 +113,18 @@ void task_metric(const ConstraintConfig& c, const Matrix6& motion_axes, const Ma
   S.noalias() = D * task_inertia * D;
 }
 
-// H = A⁻¹ + (J A⁻¹)ᵀ S (J A⁻¹), both triangles: the objective the solver factorises itself when
-// the factor F is not there. Coefficient-wise products: at these sizes Eigen's blocked kernels
-// cost more than the sums.
+// H = A⁻¹ + (J A⁻¹)ᵀ S (J A⁻¹) into H_out, both triangles (weighted: scratch for (J A⁻¹)ᵀ S): the
+// objective the solver factorises itself when the factor F is not there, and objective_matrix()'s.
+// Coefficient-wise products: at these sizes Eigen's blocked kernels cost more than the sums.
 template <int N>
-void objective(const Matrix6& S, ConstraintData& data) {
-  const int n = N == Eigen::Dynamic ? static_cast<int>(data.task_map.cols()) : N;
-  const ConstMap<6, N> T(data.task_map.data(), 6, n);
-  MutableMap<N, 6> W(data.weighted_task.data(), n, 6);
+void objective(const Matrix6& S, const Matrix6X& task_map, const MatrixX& inverse_inertia, MatrixX6& weighted,
+               MatrixX& H_out) {
+  const int n = N == Eigen::Dynamic ? static_cast<int>(task_map.cols()) : N;
+  const ConstMap<6, N> T(task_map.data(), 6, n);
+  MutableMap<N, 6> W(weighted.data(), n, 6);
   W.noalias() = T.transpose().lazyProduct(S);
-  MutableMap<N, N> H(data.problem.H.data(), n, n);
-  const ConstMap<N, N> inverse(data.inverse_inertia.data(), n, n);
+  MutableMap<N, N> H(H_out.data(), n, n);
+  const ConstMap<N, N> inverse(inverse_inertia.data(), n, n);
   for (int c = 0; c < n; ++c) {  // a column at a time (vector operations), its upper part mirrored
     H.col(c).noalias() = W.lazyProduct(T.col(c));
     H.col(c) += inverse.col(c);
@@ -214,7 +215,7 @@ void objective_and_factor(const RelativeData& relative, ConstraintData& data) {
   if (data.has_objective_factor) {
     objective_diagonal<N>(data.task_metric, data);
   } else {
-    objective<N>(data.task_metric, data);
+    objective<N>(data.task_metric, data.task_map, data.inverse_inertia, data.weighted_task, data.problem.H);
   }
 }
 
@@ -470,9 +471,10 @@ MatrixX objective_matrix(const ConstraintData& data) {
     throw Error("objective_matrix: the constraint data is not sized for " + std::to_string(n) + " joints");
   }
   if (!data.has_objective_factor) return data.problem.H;  // the cycle formed it whole
-  const Matrix6X weighted = data.task_metric * data.task_map;
-  MatrixX H = data.task_map.transpose() * weighted + data.inverse_inertia;
-  return 0.5 * (H + H.transpose());  // symmetric to the bit, as the cycle's own
+  MatrixX6 weighted(n, 6);
+  MatrixX H(n, n);
+  objective<Eigen::Dynamic>(data.task_metric, data.task_map, data.inverse_inertia, weighted, H);
+  return H;
 }
 
 }  // namespace reldyn

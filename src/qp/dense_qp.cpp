@@ -122,6 +122,19 @@ inline RowRange row_range(const MatrixXd& A, int i) {
   return range;
 }
 
+// Σ a[j stride] x[j]: a row of the column-major A, read through its stride (Eigen's row
+// expression costs more in index arithmetic than the sums; in two sums, as dot_n).
+inline double strided_dot(const double* a, Eigen::Index stride, const double* x, Eigen::Index n) {
+  double even = 0.0, odd = 0.0;
+  Eigen::Index j = 0;
+  for (; j + 1 < n; j += 2) {
+    even += a[j * stride] * x[j];
+    odd += a[(j + 1) * stride] * x[j + 1];
+  }
+  if (j < n) even += a[j * stride] * x[j];
+  return even + odd;
+}
+
 // Goldfarb and Idnani's dual method (Math. Programming 27, 1983) on one-sided constraints
 // C(:,k)ᵀ x + c0(k) ≥ 0 and equalities CE(:,i)ᵀ x + ce0(i) = 0, with the factorisation updates
 // of their paper: J = L⁻ᵀ Q and the upper triangular R of the active normals, both kept by Givens
@@ -592,9 +605,7 @@ double violation(const Problem& pb, const VectorXd& x) {
   const Eigen::Index stride = pb.A.outerStride();
   for (Eigen::Index i = 0; i < pb.lower.size(); ++i) {
     if (!(pb.lower(i) > -kInf || pb.upper(i) < kInf)) continue;  // no constraint (the controller's absent distance rows): not read
-    const double* a = pb.A.data() + i;  // through the stride: Eigen's row expression costs more than the sums
-    double v = 0.0;
-    for (Eigen::Index j = 0; j < x.size(); ++j) v += a[j * stride] * x(j);
+    const double v = strided_dot(pb.A.data() + i, stride, x.data(), x.size());
     worst = std::max({worst, pb.lower(i) - v, v - pb.upper(i)});
   }
   for (Eigen::Index j = 0; j < x.size(); ++j) worst = std::max({worst, pb.x_lower(j) - x(j), x(j) - pb.x_upper(j)});
@@ -799,18 +810,6 @@ struct Solver::Impl {
   void leading_values(const Problem& pb, const VectorXd& x) {
     row_value.head(leading).setZero();
     for (int j = 0; j < sizes.variables; ++j) axpy(x(j), &pb.A(0, j), row_value.data(), leading);
-  }
-
-  // Σ a[j stride] x[j]: a row of the column-major A (in two sums, as dot_n).
-  static double strided_dot(const double* a, Eigen::Index stride, const double* x, int n) {
-    double even = 0.0, odd = 0.0;
-    int j = 0;
-    for (; j + 1 < n; j += 2) {
-      even += a[j * stride] * x[j];
-      odd += a[(j + 1) * stride] * x[j + 1];
-    }
-    if (j < n) even += a[j * stride] * x[j];
-    return even + odd;
   }
 
   // The rows with a side (present), false for a NaN or crossed side, which the full solve reports.
