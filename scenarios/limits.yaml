@@ -3,7 +3,8 @@
 # sideways, 0.30 m up and down) and pushes A's elbow hard, so that the unconstrained law drives
 # joints toward and past their limits; `constrained` keeps every joint inside its URDF limit minus
 # 0.05 rad, its speed below 0.9 of the limit and its torque within the limit, counting the push the
-# momentum observer estimates (external_torque) in its prediction.
+# momentum observer estimates (external_torque) in its prediction and braking a joint towards its
+# limit at no more than 10 rad/s² (max_deceleration: the elastic drives deliver a torque step late).
 #   build/bin/reldyn sim scenarios/limits.yaml --out out/limits
 scenario: limits
 setup: ../models/dual_lwr4.yaml
@@ -64,7 +65,7 @@ configurations:
     absolute_kp: [300, 300, 300, 3, 3, 3]
     absolute_kd: [20, 20, 20, 0.1, 0.1, 0.1]
     constraints:
-      joint_position: {margin_rad: 0.05}
+      joint_position: {margin_rad: 0.05, max_deceleration: 10}   # rad/s²: what the drives deliver in time
       joint_velocity: {fraction: 0.9}
       torque: true
       latency_cycles: 1   # the plant's FRI latency
@@ -87,7 +88,7 @@ configurations:
     absolute_kp: [300, 300, 300, 3, 3, 3]
     absolute_kd: [20, 20, 20, 0.1, 0.1, 0.1]
     constraints:
-      joint_position: {margin_rad: 0.05}
+      joint_position: {margin_rad: 0.05, max_deceleration: 10}   # rad/s²: what the drives deliver in time
       joint_velocity: {fraction: 0.9}
       torque: true
       latency_cycles: 1   # the plant's FRI latency
@@ -99,8 +100,8 @@ disturbances:
     push: {link: lwr_link_4, force: [0, 0, 150], start_s: 3, period_s: 4}
 # Measured (build/bin/reldyn sim scenarios/limits.yaml, docs/constraints.md#scenario): unconstrained,
 # A's joint 6 reaches its stop (min_joint_limit_margin_rad -0.004) and a joint 1.86 x its velocity
-# limit; constrained, every joint stays 0.048 rad from its stop (125 Hz and 1 kHz) and below 0.88
-# (125 Hz) and 0.95 (1 kHz) of its velocity limit, with the observer's push in the prediction.
+# limit; constrained, every joint stays 0.0497 rad from its stop (125 Hz and 1 kHz) and below 0.88
+# (125 Hz) and 0.91 (1 kHz) of its velocity limit.
 runs:
   - {configuration: [unconstrained, constrained], rate_hz: 125, disturbance: drag}
   - {configuration: constrained_1khz, rate_hz: 1000, disturbance: drag}

@@ -128,11 +128,13 @@ TEST(ConstrainedLaw, ObjectiveFactorInvertsTheObjective) {
   }
 }
 
-// Perfect-model closed loop: q̈ = A⁻¹ (τ − h − g) held over each period, as the law predicts it.
+// Perfect-model closed loop: q̈ = A⁻¹ (τ − h − g) held over each period, as the law predicts it;
+// `rotor` adds an inertia the model does not hold to the diagonal of A's (a drive's rotor).
 struct Loop {
   DualArm arms = make_dual_arm(load_dual_arm_setup(reference_setup()), ArmBackend::fast);
   ArmTerms A{7}, B{7};
   VectorX q, dq;
+  VectorX rotor = VectorX::Zero(7);
   Loop() {
     q = VectorX::Zero(14);
     q << 0.3, 0.6, 0.0, -1.2, 0.0, 0.8, 0.0, -0.3, 0.6, 0.0, -1.2, 0.0, 0.8, 0.0;
@@ -142,7 +144,8 @@ struct Loop {
     arms.arm_A().compute(q.head(7), dq.head(7), A);
     arms.arm_B().compute(q.tail(7), dq.tail(7), B);
     VectorX ddq(14);
-    ddq.head(7) = A.inertia.llt().solve(tau.head(7) - A.coriolis - A.gravity);
+    const MatrixX inertia_A = A.inertia + MatrixX(rotor.asDiagonal());
+    ddq.head(7) = inertia_A.llt().solve(tau.head(7) - A.coriolis - A.gravity);
     ddq.tail(7) = B.inertia.llt().solve(tau.tail(7) - B.coriolis - B.gravity);
     q += dq * dt + 0.5 * ddq * dt * dt;
     dq += ddq * dt;
@@ -175,10 +178,19 @@ struct Push {
   bool counted = false;
 };
 
+// rotor: the plant's joint 4 of A has this much inertia more than the model's (kg·m²);
+// max_deceleration: the law's constraint_max_deceleration.
+struct Drive {
+  double rotor = 0.0;
+  double max_deceleration = 0.0;
+};
+
 Extremes run_towards_limit(bool constrained, double rate_hz, bool delay = false, bool predict_delay = false,
-                           const Push* push = nullptr) {
+                           const Push* push = nullptr, const Drive& drive = Drive{}) {
   Loop loop;
+  loop.rotor(3) = drive.rotor;
   HybridControllerConfig c = posture_config(loop.arms, rate_hz);
+  c.constraints.max_deceleration = drive.max_deceleration;
   c.constraints.joint_upper = joint_limits(loop.arms).upper;
   c.constraints.joint_upper(3) = loop.q(3) + 0.15;
   c.constraints.joint_position = constrained;
@@ -331,6 +343,30 @@ TEST(ConstrainedLaw, CountsTheExternalTorqueItIsGiven) {
   EXPECT_TRUE(controller.data().constraints.external_torque.isZero(0.0));
 }
 
+TEST(ConstrainedLaw, CountsOnNoMoreDecelerationThanItIsAllowed) {
+  // The plant's joint 4 has a rotor inertia the model does not hold: the joint brakes less than
+  // the law plans and ends past the limit minus the margin, unless the law counts on a
+  // deceleration the drive can give (constraint_max_deceleration).
+  for (double rate : {125.0, 1000.0}) {
+    SCOPED_TRACE(rate);
+    Drive drive;
+    drive.rotor = 1.0;
+    const Extremes planned_for_the_model = run_towards_limit(true, rate, false, false, nullptr, drive);
+    drive.max_deceleration = 10.0;
+    const Extremes capped = run_towards_limit(true, rate, false, false, nullptr, drive);
+    std::printf("%.0f Hz, 1 kg m2 unmodelled: past the limit - margin by %.2e rad, %.2e with the cap at 10 rad/s2\n", rate,
+                planned_for_the_model.max_position_over, capped.max_position_over);
+    EXPECT_GT(planned_for_the_model.max_position_over, 1e-3) << "the unmodelled inertia must matter for the test to mean anything";
+    // measured: 125 Hz 10.9 -> 5.7 mrad, 1 kHz 2.3 -> 0.14 mrad
+    EXPECT_LT(capped.max_position_over, (rate < 500.0 ? 0.7 : 0.1) * planned_for_the_model.max_position_over);
+    EXPECT_EQ(capped.infeasible, 0);
+  }
+  // Without the unmodelled inertia the cap only brakes earlier: the limit holds as before.
+  Drive cap_alone;
+  cap_alone.max_deceleration = 10.0;
+  EXPECT_LE(run_towards_limit(true, 125.0, false, false, nullptr, cap_alone).max_position_over, 1e-6);
+}
+
 // The task's metric S (H = A⁻¹ + (J A⁻¹)ᵀ S J A⁻¹) per hybrid axis: (w − 1) Λ_R for equal
 // weights, positive semidefinite, and with weight 1 on the motion axes nothing there; then the
 // QP's change of the task acceleration on the force axes is the smaller the heavier they weigh.
@@ -397,6 +433,12 @@ TEST(ConstrainedLaw, SettingsAndErrors) {
   c.constraints.margin_rad = 0.1;
   c.constraints.task_force_weight = 0.5;
   expect_refused(arms, c, "constraint_task_force_weight", "a force axes' weight below 1");
+  c.constraints.task_force_weight = 1e4;
+  set_controller_setting(c, *find_controller_setting("constraint_max_deceleration"), 20.0, 14);
+  EXPECT_EQ(c.constraints.max_deceleration, 20.0);
+  EXPECT_THROW(set_controller_setting(c, *find_controller_setting("constraint_max_deceleration"), -1.0, 14), Error);
+  c.constraints.max_deceleration = -1.0;
+  expect_refused(arms, c, "constraint_max_deceleration", "a negative deceleration cap");
 }
 
 }  // namespace

@@ -289,6 +289,8 @@ void check_constraint_config(const ConstraintConfig& c, const VectorX& torque_li
     throw Error("controller: 'constraint_velocity_fraction' must be in (0, 1]");
   if (!(c.deceleration_share > 0.0 && c.deceleration_share <= 1.0))
     throw Error("controller: 'constraint_deceleration_share' must be in (0, 1]");
+  if (!(c.max_deceleration >= 0.0 && std::isfinite(c.max_deceleration)))
+    throw Error("controller: 'constraint_max_deceleration' must be finite and >= 0 (0: no cap)");
   if (!(c.latency_cycles >= 0.0 && c.latency_cycles <= 10.0))
     throw Error("controller: 'constraint_latency_cycles' must be in [0, 10]");
   if (c.arm_distance) {
@@ -353,6 +355,7 @@ void joint_rows(const ConstraintConfig& c, double dt, const VectorX& torque_limi
     } else {
       decel.setConstant(kInf);
     }
+    if (c.max_deceleration > 0.0) decel = decel.min(c.max_deceleration);
     room = (c.joint_upper.array() - c.margin_rad) - q.array();
     accelerations_towards_limits(room, dq.array(), dt, decel, hi, a, b);
     room = q.array() - (c.joint_lower.array() + c.margin_rad);  // towards the lower limit at −q̇

@@ -136,6 +136,9 @@ std::vector<ControllerSetting> make_settings() {
       constraint("constraint_deceleration_share", T::number, R::positive,
                  "share of the spare torque the position limits count on to stop a joint, (0, 1]",
                  &ConstraintConfig::deceleration_share),
+      constraint("constraint_max_deceleration", T::number, R::non_negative,
+                 "the most deceleration the position limits count on to stop a joint (rad/s²; 0: no cap)",
+                 &ConstraintConfig::max_deceleration),
       constraint("constraint_latency_cycles", T::number, R::non_negative,
                  "control cycles between a command and its effect the constraints predict over (FRI: 1)",
                  &ConstraintConfig::latency_cycles),
@@ -297,6 +300,7 @@ const char* constraint_setting_key(std::string_view family, std::string_view fie
   static constexpr const char* table[][3] = {
       {"joint_position", "", "constraint_joint_position"},
       {"joint_position", "margin_rad", "constraint_position_margin_rad"},
+      {"joint_position", "max_deceleration", "constraint_max_deceleration"},
       {"joint_velocity", "", "constraint_joint_velocity"},
       {"joint_velocity", "fraction", "constraint_velocity_fraction"},
       {"torque", "", "constraint_torque"},

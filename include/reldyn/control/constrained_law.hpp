@@ -9,7 +9,7 @@
 /// its force axes w_f = task_force_weight more: the relative task before the null-space posture
 /// and absolute tasks; S = (w − 1) Λ_R for w_m = w_f = w), subject to the enabled limits:
 ///  - joint position: q stays inside [lower + margin, upper − margin] at the next sample and can
-///    still stop before it at the deceleration the torque limits allow;
+///    still stop before it at the deceleration the torque limits allow (at most max_deceleration);
 ///  - joint velocity: |q̇| ≤ fraction × the URDF velocity limit at the next sample;
 ///  - torque: |τ| ≤ torque_limit;
 ///  - the distance between the arms' capsules and to the torso (reldyn/control/arm_distance.hpp).
@@ -42,8 +42,13 @@ struct ConstraintConfig {
   double task_weight = 10.0;        ///< w_m: the relative task's motion axes over the null-space tasks
   double task_force_weight = 1e4;   ///< w_f: its force axes over the null-space tasks
   /// Share of the torque limit left after gravity and Coriolis torques that the position limits
-  /// count on to stop a joint (a_max = share × (τ_lim − |h + g|) / A_ii).
+  /// count on to stop a joint (a_max = share × (τ_lim − |h + g|) × (A⁻¹)_ii).
   double deceleration_share = 0.5;
+  /// The most deceleration (rad/s²) the position limits count on to stop a joint, whatever the
+  /// torque allows: the drives' rotor inertia, which the model may not hold, and their torque
+  /// loops' lag take from what the model's inertia promises, most in the light wrist joints.
+  /// 0: no such cap (the torque's alone).
+  double max_deceleration = 0.0;
   /// Control cycles between the command and its effect (FRI: 1): the bounds are taken from the
   /// state predicted that far ahead under the previous command.
   double latency_cycles = 0.0;
