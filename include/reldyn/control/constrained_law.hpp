@@ -45,9 +45,8 @@ struct ConstraintConfig {
   /// count on to stop a joint (a_max = share × (τ_lim − |h + g|) × (A⁻¹)_ii).
   double deceleration_share = 0.5;
   /// The most deceleration (rad/s²) the position limits count on to stop a joint, whatever the
-  /// torque allows: the drives' rotor inertia, which the model may not hold, and their torque
-  /// loops' lag take from what the model's inertia promises, most in the light wrist joints.
-  /// 0: no such cap (the torque's alone).
+  /// torque allows: a drive gives less than the model's inertia promises (a rotor inertia the
+  /// model does not hold, the torque loop's lag), most in the light wrist joints. 0: no cap.
   double max_deceleration = 0.0;
   /// Control cycles between the command and its effect (FRI: 1): the bounds are taken from the
   /// state predicted that far ahead under the previous command.
