@@ -32,7 +32,7 @@
 namespace reldyn {
 
 /// Which limits the law keeps, and the limits (settings "constraint_*", "joint_lower", ...; the nested form
-/// `constraints: {joint_position: {margin_rad}, ...}`: constraint_setting_key()).
+/// `constraints: {joint_position: {margin_rad, max_deceleration}, ...}`: constraint_setting_key()).
 struct ConstraintConfig {
   bool joint_position = false;
   double margin_rad = 0.05;         ///< kept from each position limit (rad)
