@@ -3,8 +3,9 @@
 # sideways, 0.30 m up and down) and pushes A's elbow hard, so that the unconstrained law drives
 # joints toward and past their limits; `constrained` keeps every joint inside its URDF limit minus
 # 0.05 rad, its speed below 0.9 of the limit and its torque within the limit, counting the push the
-# momentum observer estimates (external_torque) in its prediction and braking a joint towards its
-# limit at no more than 10 rad/s² (max_deceleration: the elastic drives deliver a torque step late).
+# momentum observer estimates (external_torque) in its prediction, braking a joint towards its
+# limit at no more than 10 rad/s² (max_deceleration: the elastic drives deliver a torque step late)
+# and predicting from q̇ without the backward difference's lag (velocity_estimate: second_order).
 #   build/bin/reldyn sim scenarios/limits.yaml --out out/limits
 scenario: limits
 setup: ../models/dual_lwr4.yaml
@@ -36,6 +37,7 @@ configurations:
     force_law: unified
     ft_bias: true
     model_drive_inertia: 0.5
+    velocity_estimate: second_order   # the rows predict from q̇: none of the backward difference's half-cycle lag
     kp: [800, 0, 800, 800, 800, 800]
     kv: [45, 0, 45, 45, 45, 45]
     kp_force: [0, 0.2, 0, 0, 0, 0]
@@ -53,6 +55,7 @@ configurations:
     force_law: unified
     ft_bias: true
     model_drive_inertia: 0.5
+    velocity_estimate: second_order   # the rows predict from q̇: none of the backward difference's half-cycle lag
     kp: [800, 0, 800, 800, 800, 800]
     kv: [45, 0, 45, 45, 45, 45]
     kp_force: [0, 0.2, 0, 0, 0, 0]
@@ -76,6 +79,7 @@ configurations:
     force_law: unified
     ft_bias: true
     model_drive_inertia: none
+    velocity_estimate: second_order
     kp: [4000, 0, 4000, 4000, 4000, 4000]
     kv: [126, 0, 126, 126, 126, 126]
     kp_force: [0, 0.2, 0, 0, 0, 0]
@@ -101,7 +105,7 @@ disturbances:
 # Measured (build/bin/reldyn sim scenarios/limits.yaml, docs/constraints.md#scenario): unconstrained,
 # A's joint 6 reaches its stop (min_joint_limit_margin_rad -0.004) and a joint 1.86 x its velocity
 # limit; constrained, every joint stays 0.0497 rad from its stop (125 Hz and 1 kHz) and below 0.88
-# (125 Hz) and 0.91 (1 kHz) of its velocity limit.
+# (125 Hz) and 0.90 (1 kHz) of its velocity limit.
 runs:
   - {configuration: [unconstrained, constrained], rate_hz: 125, disturbance: drag}
   - {configuration: constrained_1khz, rate_hz: 1000, disturbance: drag}
