@@ -3,9 +3,9 @@
 # sideways, 0.30 m up and down) and pushes A's elbow hard, so that the unconstrained law drives
 # joints toward and past their limits; `constrained` keeps every joint inside its URDF limit minus
 # 0.05 rad, its speed below 0.9 of the limit and its torque within the limit, counting the push the
-# momentum observer estimates (external_torque) in its prediction, braking a joint towards its
-# limit at no more than 10 rad/s² (max_deceleration: the elastic drives deliver a torque step late)
-# and predicting from q̇ without the backward difference's lag (velocity_estimate: second_order).
+# momentum observer estimates (external_torque) in its prediction, closing on a limit no faster than
+# e^(-t / 0.1 s) (approach_s: the elastic drives deliver a large torque step late) and predicting
+# from q̇ without the backward difference's lag (velocity_estimate: second_order).
 #   build/bin/reldyn sim scenarios/limits.yaml --out out/limits
 scenario: limits
 setup: ../models/dual_lwr4.yaml
@@ -68,7 +68,7 @@ configurations:
     absolute_kp: [300, 300, 300, 3, 3, 3]
     absolute_kd: [20, 20, 20, 0.1, 0.1, 0.1]
     constraints:
-      joint_position: {margin_rad: 0.05, max_deceleration: 10}   # rad/s²: what the drives deliver in time
+      joint_position: {margin_rad: 0.05, approach_s: 0.1}   # closing on a limit no faster than e^(-t / 0.1 s)
       joint_velocity: {fraction: 0.9}
       torque: true
       latency_cycles: 1   # the plant's FRI latency
@@ -92,7 +92,7 @@ configurations:
     absolute_kp: [300, 300, 300, 3, 3, 3]
     absolute_kd: [20, 20, 20, 0.1, 0.1, 0.1]
     constraints:
-      joint_position: {margin_rad: 0.05, max_deceleration: 10}   # rad/s²: what the drives deliver in time
+      joint_position: {margin_rad: 0.05, approach_s: 0.1}
       joint_velocity: {fraction: 0.9}
       torque: true
       latency_cycles: 1   # the plant's FRI latency

@@ -179,10 +179,10 @@ struct Push {
 };
 
 // rotor: the plant's joint 4 of A has this much inertia more than the model's (kg·m²);
-// max_deceleration: the law's constraint_max_deceleration.
+// approach_s: the law's constraint_position_approach_s.
 struct Drive {
   double rotor = 0.0;
-  double max_deceleration = 0.0;
+  double approach_s = 0.0;
 };
 
 Extremes run_towards_limit(bool constrained, double rate_hz, bool delay = false, bool predict_delay = false,
@@ -190,7 +190,7 @@ Extremes run_towards_limit(bool constrained, double rate_hz, bool delay = false,
   Loop loop;
   loop.rotor(3) = drive.rotor;
   HybridControllerConfig c = posture_config(loop.arms, rate_hz);
-  c.constraints.max_deceleration = drive.max_deceleration;
+  c.constraints.approach_s = drive.approach_s;
   c.constraints.joint_upper = joint_limits(loop.arms).upper;
   c.constraints.joint_upper(3) = loop.q(3) + 0.15;
   c.constraints.joint_position = constrained;
@@ -343,28 +343,29 @@ TEST(ConstrainedLaw, CountsTheExternalTorqueItIsGiven) {
   EXPECT_TRUE(controller.data().constraints.external_torque.isZero(0.0));
 }
 
-TEST(ConstrainedLaw, CountsOnNoMoreDecelerationThanItIsAllowed) {
+TEST(ConstrainedLaw, ApproachesALimitNoFasterThanItsTimeConstant) {
   // The plant's joint 4 has a rotor inertia the model does not hold: the joint brakes less than
-  // the law plans and ends past the limit minus the margin, unless the law counts on a
-  // deceleration the drive can give (constraint_max_deceleration).
+  // the law plans and ends past the limit minus the margin when the law plans the stop at the
+  // torque's deceleration alone; closing on the limit exponentially (constraint_position_approach_s)
+  // leaves the last cycles little to brake.
   for (double rate : {125.0, 1000.0}) {
     SCOPED_TRACE(rate);
     Drive drive;
     drive.rotor = 1.0;
-    const Extremes planned_for_the_model = run_towards_limit(true, rate, false, false, nullptr, drive);
-    drive.max_deceleration = 10.0;
-    const Extremes capped = run_towards_limit(true, rate, false, false, nullptr, drive);
-    std::printf("%.0f Hz, 1 kg m2 unmodelled: past the limit - margin by %.2e rad, %.2e with the cap at 10 rad/s2\n", rate,
-                planned_for_the_model.max_position_over, capped.max_position_over);
-    EXPECT_GT(planned_for_the_model.max_position_over, 1e-3) << "the unmodelled inertia must matter for the test to mean anything";
-    // measured: 125 Hz 10.9 -> 5.7 mrad, 1 kHz 2.3 -> 0.14 mrad
-    EXPECT_LT(capped.max_position_over, (rate < 500.0 ? 0.7 : 0.1) * planned_for_the_model.max_position_over);
-    EXPECT_EQ(capped.infeasible, 0);
+    const Extremes stopped = run_towards_limit(true, rate, false, false, nullptr, drive);
+    drive.approach_s = 0.1;
+    const Extremes approached = run_towards_limit(true, rate, false, false, nullptr, drive);
+    std::printf("%.0f Hz, 1 kg m2 unmodelled: past the limit - margin by %.2e rad, %.2e approaching in 0.1 s\n", rate,
+                stopped.max_position_over, approached.max_position_over);
+    EXPECT_GT(stopped.max_position_over, 1e-3) << "the unmodelled inertia must matter for the test to mean anything";
+    // measured: 125 Hz 10.9 -> 0.98 mrad, 1 kHz 2.3 -> 0
+    EXPECT_LT(approached.max_position_over, rate < 500.0 ? 0.15 * stopped.max_position_over : 1e-6);
+    EXPECT_EQ(approached.infeasible, 0);
   }
-  // Without the unmodelled inertia the cap only brakes earlier: the limit holds as before.
-  Drive cap_alone;
-  cap_alone.max_deceleration = 10.0;
-  EXPECT_LE(run_towards_limit(true, 125.0, false, false, nullptr, cap_alone).max_position_over, 1e-6);
+  // With the model right the approach keeps the limit too (it only slows the joint down earlier).
+  Drive approach_alone;
+  approach_alone.approach_s = 0.1;
+  EXPECT_LE(run_towards_limit(true, 125.0, false, false, nullptr, approach_alone).max_position_over, 1e-6);
 }
 
 // The task's metric S (H = A⁻¹ + (J A⁻¹)ᵀ S J A⁻¹) per hybrid axis: (w − 1) Λ_R for equal
@@ -434,11 +435,11 @@ TEST(ConstrainedLaw, SettingsAndErrors) {
   c.constraints.task_force_weight = 0.5;
   expect_refused(arms, c, "constraint_task_force_weight", "a force axes' weight below 1");
   c.constraints.task_force_weight = 1e4;
-  set_controller_setting(c, *find_controller_setting("constraint_max_deceleration"), 20.0, 14);
-  EXPECT_EQ(c.constraints.max_deceleration, 20.0);
-  EXPECT_THROW(set_controller_setting(c, *find_controller_setting("constraint_max_deceleration"), -1.0, 14), Error);
-  c.constraints.max_deceleration = -1.0;
-  expect_refused(arms, c, "constraint_max_deceleration", "a negative deceleration cap");
+  set_controller_setting(c, *find_controller_setting("constraint_position_approach_s"), 0.2, 14);
+  EXPECT_EQ(c.constraints.approach_s, 0.2);
+  EXPECT_THROW(set_controller_setting(c, *find_controller_setting("constraint_position_approach_s"), -1.0, 14), Error);
+  c.constraints.approach_s = std::nan("");
+  expect_refused(arms, c, "constraint_position_approach_s", "a non-finite approach time");
 }
 
 }  // namespace

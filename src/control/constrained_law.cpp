@@ -19,17 +19,20 @@ constexpr double kInf = std::numeric_limits<double>::infinity();
 // towards it at `velocity`) inside it at the next sample, and able to stop before it at
 // deceleration `decel` from there (Del Prete, "Joint position and velocity bounds in discrete-time
 // acceleration/torque control of robot manipulators", IEEE RA-L 2018, in its simplest form):
-// with v⁺ = v + q̈ dt and q⁺ = q + (v + v⁺) dt / 2, require q⁺ ≤ limit and v⁺² ≤ 2 a (limit − q⁺).
-// For every joint at once (array operations, as vector instructions: a square root and two
-// divisions per joint and side); `c` and `next` are scratch of the joints' size.
+// with v⁺ = v + q̈ dt and q⁺ = q + (v + v⁺) dt / 2, require q⁺ ≤ limit and v⁺² ≤ 2 a (limit − q⁺);
+// and with approach_s = T > 0, v⁺ ≤ room / T (a velocity damper: the room shrinks at most as
+// e^(−t/T), so the torque steps near the limit stay small where the stop alone would plan one
+// within a cycle or two). For every joint at once (array operations, as vector instructions: a
+// square root and two divisions per joint and side); `c` and `next` are scratch of the joints' size.
 template <class Room, class Velocity, class Decel, class Out, class Scratch>
-void accelerations_towards_limits(const Room& room, const Velocity& velocity, double dt, const Decel& decel, Out&& out,
-                                  Scratch&& c, Scratch&& next) {
+void accelerations_towards_limits(const Room& room, const Velocity& velocity, double dt, const Decel& decel,
+                                  double approach_s, Out&& out, Scratch&& c, Scratch&& next) {
   out = 2.0 * (room - velocity * dt) / (dt * dt);
   // v⁺² + a dt v⁺ − 2a (room − v dt / 2) ≤ 0
   c = (room - 0.5 * velocity * dt).max(0.0);
   next = 0.5 * (-decel * dt + (decel * decel * dt * dt + 8.0 * decel * c).sqrt());
   out = decel.isFinite().select(out.min((next - velocity) / dt), out);
+  if (approach_s > 0.0) out = out.min((room / approach_s - velocity) / dt);
 }
 
 template <int R, int C>
@@ -289,8 +292,8 @@ void check_constraint_config(const ConstraintConfig& c, const VectorX& torque_li
     throw Error("controller: 'constraint_velocity_fraction' must be in (0, 1]");
   if (!(c.deceleration_share > 0.0 && c.deceleration_share <= 1.0))
     throw Error("controller: 'constraint_deceleration_share' must be in (0, 1]");
-  if (!(c.max_deceleration >= 0.0 && std::isfinite(c.max_deceleration)))
-    throw Error("controller: 'constraint_max_deceleration' must be finite and >= 0 (0: no cap)");
+  if (!(c.approach_s >= 0.0 && std::isfinite(c.approach_s)))
+    throw Error("controller: 'constraint_position_approach_s' must be finite and >= 0 (0: off)");
   if (!(c.latency_cycles >= 0.0 && c.latency_cycles <= 10.0))
     throw Error("controller: 'constraint_latency_cycles' must be in [0, 10]");
   if (c.arm_distance) {
@@ -355,11 +358,10 @@ void joint_rows(const ConstraintConfig& c, double dt, const VectorX& torque_limi
     } else {
       decel.setConstant(kInf);
     }
-    if (c.max_deceleration > 0.0) decel = decel.min(c.max_deceleration);
     room = (c.joint_upper.array() - c.margin_rad) - q.array();
-    accelerations_towards_limits(room, dq.array(), dt, decel, hi, a, b);
+    accelerations_towards_limits(room, dq.array(), dt, decel, c.approach_s, hi, a, b);
     room = q.array() - (c.joint_lower.array() + c.margin_rad);  // towards the lower limit at −q̇
-    accelerations_towards_limits(room, -dq.array(), dt, decel, lo, a, b);
+    accelerations_towards_limits(room, -dq.array(), dt, decel, c.approach_s, lo, a, b);
     lo = -lo;
   }
   if (c.joint_velocity) {

@@ -92,7 +92,7 @@ std::string pair_text(const Reader& r, const YAML::Node& n, const std::string& k
   return out;
 }
 
-// `constraints: {joint_position: {margin_rad, max_deceleration}, joint_velocity: {fraction}, torque, task_weight,
+// `constraints: {joint_position: {margin_rad, approach_s}, joint_velocity: {fraction}, torque, task_weight,
 // task_force_weight, deceleration_share, latency_cycles, arm_distance: {min_m, pairs, omega}, external_torque}`: each
 // entry one of the constraint_* settings (constraint_setting_key()); a family given as a mapping is on.
 void read_constraints(const Reader& r, const YAML::Node& n, const std::string& key, ConfigurationSpec& spec, int dof) {
@@ -107,7 +107,7 @@ void read_constraints(const Reader& r, const YAML::Node& n, const std::string& k
       continue;
     }
     if (family == "joint_position") {
-      r.keys(item.second, where, {"margin_rad", "max_deceleration"});
+      r.keys(item.second, where, {"margin_rad", "approach_s"});
     } else if (family == "joint_velocity") {
       r.keys(item.second, where, {"fraction"});
     } else if (family == "arm_distance") {

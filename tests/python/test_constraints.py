@@ -137,30 +137,25 @@ def test_task_weights_set_the_objective(arms):
         reldyn.Controller(arms, constraints={"torque": True, "task_force_weight": 0.5})
 
 
-def test_max_deceleration_caps_what_the_position_rows_count_on(arms):
-    """constraint_max_deceleration: a joint moving towards its limit may come only as near as it can
-    still stop from at that deceleration (docs/constraints.md): the rows of two caps differ by what
-    the closed form of the discrete-time bound gives for them."""
+def test_approach_time_bounds_the_speed_towards_a_limit(arms):
+    """constraint_position_approach_s = T: a joint closes on its limit minus the margin no faster than
+    room / T at the next sample (docs/constraints.md): where that binds, the rows of two times
+    differ by (room / T₁ − room / T₂) / dt."""
     dt, limit, margin = 1.0 / 125.0, 2.0, 0.05
     dq = np.full(14, 1.5)  # every joint towards its upper limit
 
-    def upper(cap):
+    def upper(approach_s):
         c = reldyn.Controller(arms, rate_hz=125, joint_lower=np.full(14, -limit), joint_upper=np.full(14, limit),
-                              constraints={"joint_position": {"margin_rad": margin, "max_deceleration": cap}})
-        assert c.config["constraint_max_deceleration"] == cap
+                              constraints={"joint_position": {"margin_rad": margin, "approach_s": approach_s}})
+        assert c.config["constraint_position_approach_s"] == approach_s
         step(c, arms, dq=dq)
         return c.constraints["problem"]["upper"][:14]  # the bound on q̈ less the free q̈
 
-    def bound(a):  # q⁺ inside, and v⁺² ≤ 2 a (room − (q⁺ − q)), solved for q̈
-        room = limit - margin - Q
-        c = np.maximum(room - 0.5 * dq * dt, 0.0)
-        v_next = 0.5 * (-a * dt + np.sqrt(a * a * dt * dt + 8.0 * a * c))
-        return np.minimum(2.0 * (room - dq * dt) / dt ** 2, (v_next - dq) / dt)
-
-    np.testing.assert_allclose(upper(1.0) - upper(2.0), bound(1.0) - bound(2.0), rtol=1e-9, atol=1e-9)
-    assert np.all(upper(1.0) < upper(2.0))  # the smaller the cap, the earlier the braking
-    with pytest.raises(reldyn.Error, match="max_deceleration. must be >= 0"):
-        reldyn.Controller(arms, constraints={"joint_position": {"max_deceleration": -1.0}})
+    room = limit - margin - Q
+    np.testing.assert_allclose(upper(1.0) - upper(2.0), (room / 1.0 - room / 2.0) / dt, rtol=1e-9, atol=1e-6)
+    assert np.all(upper(0.0) > upper(2.0))  # off: the stop at the torque's deceleration alone is looser here
+    with pytest.raises(reldyn.Error, match="approach_s. must be >= 0"):
+        reldyn.Controller(arms, constraints={"joint_position": {"approach_s": -1.0}})
 
 
 def test_external_torque_enters_the_prediction(arms):

@@ -9,7 +9,8 @@
 /// its force axes w_f = task_force_weight more: the relative task before the null-space posture
 /// and absolute tasks; S = (w − 1) Λ_R for w_m = w_f = w), subject to the enabled limits:
 ///  - joint position: q stays inside [lower + margin, upper − margin] at the next sample and can
-///    still stop before it at the deceleration the torque limits allow (at most max_deceleration);
+///    still stop before it at the deceleration the torque limits allow, and (approach_s) close on
+///    it no faster than its room over approach_s;
 ///  - joint velocity: |q̇| ≤ fraction × the URDF velocity limit at the next sample;
 ///  - torque: |τ| ≤ torque_limit;
 ///  - the distance between the arms' capsules and to the torso (reldyn/control/arm_distance.hpp).
@@ -32,7 +33,7 @@
 namespace reldyn {
 
 /// Which limits the law keeps, and the limits (settings "constraint_*", "joint_lower", ...; the nested form
-/// `constraints: {joint_position: {margin_rad, max_deceleration}, ...}`: constraint_setting_key()).
+/// `constraints: {joint_position: {margin_rad, approach_s}, ...}`: constraint_setting_key()).
 struct ConstraintConfig {
   bool joint_position = false;
   double margin_rad = 0.05;         ///< kept from each position limit (rad)
@@ -44,10 +45,11 @@ struct ConstraintConfig {
   /// Share of the torque limit left after gravity and Coriolis torques that the position limits
   /// count on to stop a joint (a_max = share × (τ_lim − |h + g|) × (A⁻¹)_ii).
   double deceleration_share = 0.5;
-  /// The most deceleration (rad/s²) the position limits count on to stop a joint, whatever the
-  /// torque allows: a drive gives less than the model's inertia promises (a rotor inertia the
-  /// model does not hold, the torque loop's lag), most in the light wrist joints. 0: no cap.
-  double max_deceleration = 0.0;
+  /// Time constant (s) of a joint's approach to its limit minus the margin: q̇⁺ ≤ room / approach_s
+  /// (a velocity damper), so that the room shrinks at most exponentially and the last cycles before
+  /// the limit ask for small torque steps, which an elastic drive delivers in time and a model
+  /// short of the rotor inertia gets nearly right. 0: off (the stop planned at the deceleration alone).
+  double approach_s = 0.0;
   /// Control cycles between the command and its effect (FRI: 1): the bounds are taken from the
   /// state predicted that far ahead under the previous command.
   double latency_cycles = 0.0;
