@@ -103,9 +103,9 @@ disturbances:
                 components: [{axis: [0, 1, 0], amplitude: 0.35, period_s: 8}, {axis: [0, 0, 1], amplitude: 0.30, period_s: 5}]}
     push: {link: lwr_link_4, force: [0, 0, 150], start_s: 3, period_s: 4}
 # Measured (build/bin/reldyn sim scenarios/limits.yaml, docs/constraints.md#scenario): unconstrained,
-# A's joint 6 reaches its stop (min_joint_limit_margin_rad -0.004) and a joint 1.86 x its velocity
-# limit; constrained, every joint stays 0.0497 rad from its stop (125 Hz and 1 kHz) and below 0.88
-# (125 Hz) and 0.90 (1 kHz) of its velocity limit.
+# A's joint 6 reaches its stop (min_joint_limit_margin_rad -0.005) and a joint 1.86 x its velocity
+# limit; constrained, every joint stays outside the 0.05 rad margin (0.0558 rad from its stop at
+# 125 Hz, 0.0505 at 1 kHz) and below 0.88 (125 Hz) and 0.90 (1 kHz) of its velocity limit.
 runs:
   - {configuration: [unconstrained, constrained], rate_hz: 125, disturbance: drag}
   - {configuration: constrained_1khz, rate_hz: 1000, disturbance: drag}
