@@ -11,6 +11,7 @@ the KRC's next cycle did not get in time; on this shared machine the scheduler a
 process up for longer than a cycle, so the test compares the constrained run's late answers with
 an unconstrained run of the same configuration right before it, and requires the controller step
 (compute_us) to fit the cycle with room to spare."""
+import csv
 import json
 import os
 import subprocess
@@ -28,6 +29,12 @@ CYCLE_MS = 1.0
 # Late answers a loaded 2-core machine gives at 1 kHz beyond the unconstrained run's (measured:
 # docs/constraints.md); a solver that did not fit the cycle would make every active cycle late.
 EXTRA_LATE_FRACTION = 0.01
+# The KRC leaves command mode after 10 missed answers in a row (reldyn/robot_io/krc_state_machine.hpp):
+# at 1 ms a hold-up of either process for about 10 ms does that, whatever the law (a CI run: the
+# robot's answers 12.2 ms apart, the unconstrained run stopped). Such a stop is retried, as
+# test_emulated_identify.py does, at most three attempts in all; a stop without a hold-up fails.
+HELD_UP_MS = 9.0
+ATTEMPTS = 3
 
 
 # The arms' capsules are 0.13 m apart in this task: kept 0.15 m apart, the distance rows bind from
@@ -52,10 +59,8 @@ def scenario_1khz(tmp_path, constrained, arm_distance=None):
     return path
 
 
-def run_pair(tmp_path, constrained, arm_distance=None):
-    tmp = tmp_path / ("constrained" if constrained else "unconstrained") / ("distance" if arm_distance else "joints")
-    tmp.mkdir(parents=True)
-    scenario = scenario_1khz(tmp, constrained, arm_distance)
+def run_once(tmp, scenario, constrained):
+    """One `reldyn emulate` + `reldyn robot` run in `tmp`: the robot's exit, stdout and stderr."""
     port_A, port_B, port_ft = free_udp_ports(3)
     config = yaml.safe_load(EXAMPLE.read_text())
     config["scenario"] = str(scenario)
@@ -79,6 +84,31 @@ def run_pair(tmp_path, constrained, arm_distance=None):
     finally:
         emulator.send_signal(2)
         emulator.communicate(timeout=30)
+    return robot
+
+
+def held_up_ms(tmp):
+    """The longest hold-up of either process: the emulator's lag behind the wall clock, or a gap
+    between the robot's answers to one arm (its log's times) beyond the cycle."""
+    gaps = [json.loads((tmp / "emulator.json").read_text())["max_lag_ms"]]
+    with open(tmp / "robot_log.csv") as f:
+        rows = list(csv.DictReader(f))
+    for arm in ("0", "1"):
+        times = [float(r["t"]) for r in rows if r["arm"] == arm]
+        gaps += [1e3 * (b - a) - CYCLE_MS for a, b in zip(times, times[1:])]
+    return max(gaps)
+
+
+def run_pair(tmp_path, constrained, arm_distance=None):
+    tmp = tmp_path / ("constrained" if constrained else "unconstrained") / ("distance" if arm_distance else "joints")
+    tmp.mkdir(parents=True)
+    scenario = scenario_1khz(tmp, constrained, arm_distance)
+    robot = run_once(tmp, scenario, constrained)
+    for attempt in range(2, ATTEMPTS + 1):
+        if robot.returncode != 3 or "KRC not in command mode" not in robot.stderr or held_up_ms(tmp) <= HELD_UP_MS:
+            break
+        print(f"held up for {held_up_ms(tmp):.1f} ms (safety stop: {robot.stderr.strip().splitlines()[-1]}): attempt {attempt}")
+        robot = run_once(tmp, scenario, constrained)
     assert robot.returncode == 0, ("constrained" if constrained else "unconstrained", robot.stdout, robot.stderr)
     return json.loads((tmp / "robot.json").read_text())
 
