@@ -11,3 +11,14 @@ def free_udp_ports(n):
     for s in sockets:
         s.close()
     return ports
+
+
+def held_up_ms(robot_log, emulator_stats, cycle_ms):
+    """The longest hold-up of either process in a robot + emulator run: the emulator's lag behind
+    the wall clock (its statistics' max_lag_ms), or a gap between the robot's answers to one arm
+    (its log's rows, with t and arm) beyond the cycle."""
+    gaps = [emulator_stats["max_lag_ms"]]
+    for arm in (0, 1):
+        times = [float(r["t"]) for r in robot_log if int(float(r["arm"])) == arm]
+        gaps += [1e3 * (b - a) - cycle_ms for a, b in zip(times, times[1:])]
+    return max(gaps)

@@ -19,7 +19,7 @@ from pathlib import Path
 
 import yaml
 
-from robot_support import free_udp_ports  # noqa: E402
+from robot_support import free_udp_ports, held_up_ms as robot_held_up_ms  # noqa: E402
 
 ROOT = Path(__file__).resolve().parents[2]
 CLI = os.environ.get("RELDYN_CLI", str(ROOT / "build" / "bin" / "reldyn"))
@@ -88,15 +88,10 @@ def run_once(tmp, scenario, constrained):
 
 
 def held_up_ms(tmp):
-    """The longest hold-up of either process: the emulator's lag behind the wall clock, or a gap
-    between the robot's answers to one arm (its log's times) beyond the cycle."""
-    gaps = [json.loads((tmp / "emulator.json").read_text())["max_lag_ms"]]
+    """The longest hold-up of either process in the run in `tmp` (robot_support.held_up_ms)."""
     with open(tmp / "robot_log.csv") as f:
         rows = list(csv.DictReader(f))
-    for arm in ("0", "1"):
-        times = [float(r["t"]) for r in rows if r["arm"] == arm]
-        gaps += [1e3 * (b - a) - CYCLE_MS for a, b in zip(times, times[1:])]
-    return max(gaps)
+    return robot_held_up_ms(rows, json.loads((tmp / "emulator.json").read_text()), CYCLE_MS)
 
 
 def run_pair(tmp_path, constrained, arm_distance=None):

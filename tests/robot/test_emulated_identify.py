@@ -18,6 +18,7 @@ import os
 import yaml
 
 from test_emulated_robot import CYCLE_S, ROOT, Session, drive_scenario  # noqa: E402
+from robot_support import held_up_ms as robot_held_up_ms  # noqa: E402
 
 EXCITATION_S = 20.0
 FIRST_PASS_S = 10.0  # `reldyn identify`'s default
@@ -80,13 +81,8 @@ def identify_session(tmp_path, scenario, *options, duration=EXCITATION_S):
 
 
 def held_up_ms(s, emulator):
-    """The longest hold-up of either process: the emulator's lag behind the wall clock, or a gap
-    between the robot's answers to one arm (its log's times) beyond the 8 ms cycle."""
-    gaps = [0.0]
-    for arm in (0, 1):
-        times = [r["t"] for r in s.robot_log() if r["arm"] == arm]
-        gaps += [1e3 * (b - a) - 1e3 * CYCLE_S for a, b in zip(times, times[1:])]
-    return max(emulator["max_lag_ms"], max(gaps))
+    """The longest hold-up of either process in the session (robot_support.held_up_ms)."""
+    return robot_held_up_ms(s.robot_log(), emulator, 1e3 * CYCLE_S)
 
 
 def session_despite_hold_ups(tmp_path, scenario, *options, duration=EXCITATION_S):
